@@ -1,0 +1,23 @@
+"""foilsweep: an inextensible elastic foil heaved through anisotropic Coulomb friction (Wang & Alben)."""
+
+from importlib import import_module
+
+__version__ = "0.1.0"
+
+__all__ = ["simulate", "ConvergenceError", "open_cube", "linear", "analysis", "__version__"]
+
+_LAZY = {
+    "simulate": ("foilsweep.simulate", "simulate"),
+    "ConvergenceError": ("foilsweep.errors", "ConvergenceError"),
+    "open_cube": ("foilsweep.sweep", "open_cube"),
+}
+
+
+def __getattr__(name):
+    # Lazy so that `import foilsweep` stays cheap and the layers import only what they need.
+    if name in _LAZY:
+        module, attr = _LAZY[name]
+        return getattr(import_module(module), attr)
+    if name in ("linear", "analysis", "sweep", "figures", "kernel"):
+        return import_module(f"foilsweep.{name}")
+    raise AttributeError(f"module 'foilsweep' has no attribute {name!r}")
