@@ -6,15 +6,16 @@ __version__ = "0.1.0"
 
 __all__ = ["simulate", "ConvergenceError", "open_cube", "linear", "analysis", "__version__"]
 
+from .errors import ConvergenceError  # noqa: E402
+from .simulate import simulate  # noqa: E402  (the function shadows its module name on purpose)
+
 _LAZY = {
-    "simulate": ("foilsweep.simulate", "simulate"),
-    "ConvergenceError": ("foilsweep.errors", "ConvergenceError"),
     "open_cube": ("foilsweep.sweep", "open_cube"),
 }
 
 
 def __getattr__(name):
-    # Lazy so that `import foilsweep` stays cheap and the layers import only what they need.
+    # Lazy so that the heavier layers (dask, zarr, matplotlib) load only when used.
     if name in _LAZY:
         module, attr = _LAZY[name]
         return getattr(import_module(module), attr)

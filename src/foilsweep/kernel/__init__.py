@@ -1,0 +1,24 @@
+"""Compiled numerics (numba, float64 arrays only): residual, friction integrals, Broyden, time loop.
+
+Nothing here knows about xarray, configs or I/O; ``foilsweep.simulate`` is the public front.
+"""
+
+from ._broyden import NOT_FINITE, OK, STALLED, fd_inverse_jacobian, solve
+from ._friction import unit_velocity_mean
+from ._residual import N_PRM, N_ROWS, evaluate, shape
+from ._stepper import initial_state, run
+
+__all__ = [
+    "OK",
+    "STALLED",
+    "NOT_FINITE",
+    "N_PRM",
+    "N_ROWS",
+    "evaluate",
+    "fd_inverse_jacobian",
+    "initial_state",
+    "run",
+    "shape",
+    "solve",
+    "unit_velocity_mean",
+]

@@ -1,0 +1,139 @@
+"""The residual of one implicit time step: curvature in, curvature out (the paper's Numerical Methods).
+
+Unknowns ``z``: the curvature at nodes 0..n-1 (kappa_n = 0 is built in) and, for a free base, X0 as z[n].
+Given a trial curvature the shape follows by trapezoidal integration from the clamped leading edge
+(theta(0) = 0, zeta(0) = X0 + i y_le), the velocity and acceleration by the affine time formulas
+
+    v = cv * zeta + rv,      a = ca * zeta + ra        (per node; rv, ra carry the history),
+
+the tension by integrating the tangential balance from the free end and the curvature by integrating the
+normal balance twice from the free end, so that T(1) = kappa(1) = kappa_s(1) = 0 hold by construction:
+
+    T(s)     = -B kappa^2 / 2 - int_s^1 (a.s + mu_f  <u/|u|>.s) ds'
+    G(s)     = B kappa_s(s) = -int_s^1 (-a.n + T kappa) ds' + mu_t int_s^1 <u/|u|>.n ds'
+    kappa(s) = -(1/B) int_s^1 G ds'.
+
+Smooth terms use the trapezoidal rule; the friction integrals are done in closed form on each interval
+(``_friction.unit_velocity_mean``). The residual is F = kappa_new - kappa (and T(0)/ca for a free base, so
+that its Jacobian column for X0 is O(1)). Everything works on preallocated rows of ``wk``.
+"""
+
+import math
+
+from numba import njit
+
+from ._friction import unit_velocity_mean
+
+# rows of the workspace
+KAPPA, THETA, COS, SIN, X, Y, VX, VY, AX, AY, US, UN, UM, AT, AN, TENSION, G, KNEW, DISS = range(19)
+N_ROWS = 19
+
+# entries of the parameter vector
+P_B, P_MUT, P_MUF, P_EPS2, P_H, P_CV, P_CA, P_YLE, P_X0 = range(9)
+N_PRM = 9
+
+
+@njit(cache=True)
+def shape(z, free, prm, wk):
+    """Fill kappa, theta, cos, sin, x, y rows of ``wk`` from the unknowns ``z``."""
+    n = wk.shape[1] - 1
+    h = prm[P_H]
+    kap = wk[KAPPA]
+    for j in range(n):
+        kap[j] = z[j]
+    kap[n] = 0.0
+    x0 = z[n] if free else prm[P_X0]
+    th = 0.0
+    c_prev = 1.0
+    s_prev = 0.0
+    xx = x0
+    yy = prm[P_YLE]
+    wk[THETA, 0] = 0.0
+    wk[COS, 0] = 1.0
+    wk[SIN, 0] = 0.0
+    wk[X, 0] = xx
+    wk[Y, 0] = yy
+    for j in range(1, n + 1):
+        th += 0.5 * h * (kap[j - 1] + kap[j])
+        c = math.cos(th)
+        s = math.sin(th)
+        xx += 0.5 * h * (c_prev + c)
+        yy += 0.5 * h * (s_prev + s)
+        wk[THETA, j] = th
+        wk[COS, j] = c
+        wk[SIN, j] = s
+        wk[X, j] = xx
+        wk[Y, j] = yy
+        c_prev = c
+        s_prev = s
+
+
+@njit(cache=True)
+def evaluate(z, free, prm, rhs, wk, F):
+    """Evaluate the step residual ``F`` at unknowns ``z``; fills every row of ``wk`` on the way.
+
+    ``rhs`` rows 0..3 hold (rvx, rvy, rax, ray). Returns B kappa_s(0) (the vertical shear at the leading
+    edge, from which the input power follows).
+    """
+    n = wk.shape[1] - 1
+    h = prm[P_H]
+    B = prm[P_B]
+    mut = prm[P_MUT]
+    muf = prm[P_MUF]
+    eps2 = prm[P_EPS2]
+    cv = prm[P_CV]
+    ca = prm[P_CA]
+    shape(z, free, prm, wk)
+    for j in range(n + 1):
+        c = wk[COS, j]
+        s = wk[SIN, j]
+        vx = cv * wk[X, j] + rhs[0, j]
+        vy = cv * wk[Y, j] + rhs[1, j]
+        ax = ca * wk[X, j] + rhs[2, j]
+        ay = ca * wk[Y, j] + rhs[3, j]
+        wk[VX, j] = vx
+        wk[VY, j] = vy
+        wk[AX, j] = ax
+        wk[AY, j] = ay
+        us = vx * c + vy * s
+        un = -vx * s + vy * c
+        wk[US, j] = us
+        wk[UN, j] = un
+        wk[AT, j] = ax * c + ay * s
+        wk[AN, j] = -ax * s + ay * c
+        m = math.sqrt(us * us + un * un + eps2)
+        wk[UM, j] = m
+        wk[DISS, j] = (mut * un * un + muf * us * us) / m if m > 0.0 else 0.0
+    kap = wk[KAPPA]
+    friction = mut != 0.0 or muf != 0.0
+    # backward sweep from the free end: T, G = B kappa_s, kappa_new
+    ssum = 0.0
+    wk[TENSION, n] = -0.5 * B * kap[n] * kap[n]
+    q_next = -wk[AN, n] + wk[TENSION, n] * kap[n]
+    g_next = 0.0
+    k_next = 0.0
+    wk[G, n] = 0.0
+    wk[KNEW, n] = 0.0
+    for j in range(n - 1, -1, -1):
+        ms = 0.0
+        mn = 0.0
+        if friction:
+            ms, mn = unit_velocity_mean(
+                wk[US, j], wk[UN, j], wk[UM, j], wk[US, j + 1], wk[UN, j + 1], wk[UM, j + 1], eps2
+            )
+        ssum += 0.5 * h * (wk[AT, j] + wk[AT, j + 1]) + muf * h * ms
+        t = -0.5 * B * kap[j] * kap[j] - ssum
+        wk[TENSION, j] = t
+        q = -wk[AN, j] + t * kap[j]
+        g = g_next - 0.5 * h * (q + q_next) + mut * h * mn
+        k = k_next - 0.5 * h * (g + g_next) / B
+        wk[G, j] = g
+        wk[KNEW, j] = k
+        q_next = q
+        g_next = g
+        k_next = k
+    for j in range(n):
+        F[j] = wk[KNEW, j] - kap[j]
+    if free:
+        F[n] = wk[TENSION, 0] / ca
+    return wk[G, 0]

@@ -1,0 +1,261 @@
+"""The compiled time loop: predictor, implicit step, bookkeeping and saving, with no Python per step.
+
+Time discretisation (documented choice for "second-order BDF from previous steps"): BDF2 is applied twice,
+once to positions for the velocity and once to the stored velocities for the acceleration,
+
+    v_k = (3 z_k - 4 z_{k-1} + z_{k-2}) / (2 dt),     a_k = (3 v_k - 4 v_{k-1} + v_{k-2}) / (2 dt).
+
+Both are second order; the composite is A-stable and damps the unresolved stiff bending modes.
+
+First step (an ordinary second-kind solve instead of the paper's first-kind start at t0, which is badly
+conditioned at fine n): the equation is imposed at t1 with trapezoidal velocity and a backward-difference
+acceleration,
+
+    v_1 = 2 (z_1 - z_0)/dt - v_0,      a_1 = (v_1 - v_0)/dt,
+
+so z_1 = z_0 + dt v_0 + dt^2 a(t_1)/2: a local error O(dt^3) in position and O(dt^2) in velocity, which
+is what a second-order global method needs of its start (checked by the convergence-order tests).
+
+Predictor: quadratic extrapolation of the unknowns from the last three steps (linear, and the initial rate,
+at the start), so the quasi-Newton solve begins O(dt^3) from its answer.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ._broyden import OK, solve
+from ._residual import (
+    COS,
+    DISS,
+    KAPPA,
+    N_PRM,
+    N_ROWS,
+    P_B,
+    P_CA,
+    P_CV,
+    P_EPS2,
+    P_H,
+    P_MUF,
+    P_MUT,
+    P_X0,
+    P_YLE,
+    SIN,
+    TENSION,
+    UM,
+    VX,
+    VY,
+    X,
+    Y,
+)
+
+# columns of the float output table
+S_POWER, S_WORK, S_DISSIPATION, S_KINETIC, S_BENDING, S_RESIDUAL = range(6)
+N_SCALARS = 6
+# columns of the integer output table
+I_ITER, I_NEV, I_REG = range(3)
+N_INTS = 3
+# entries of the accumulator vector (travels with restarts)
+A_WORK, A_DISS, A_PREV_POWER, A_PREV_DISS, A_HAVE_PREV, A_REG = range(6)
+N_ACC = 6
+# entries of the failure report
+F_CODE, F_STEP, F_T, F_STEPSIZE, F_RESIDUAL = range(5)
+
+
+@njit(cache=True)
+def _trapz(row, h):
+    n = row.size - 1
+    acc = 0.5 * (row[0] + row[n])
+    for j in range(1, n):
+        acc += row[j]
+    return acc * h
+
+
+@njit(cache=True)
+def run(
+    nsteps,
+    k_start,
+    t_start,
+    dt,
+    free,
+    A,
+    B,
+    mu_t,
+    mu_f,
+    eps,
+    tol,
+    maxit,
+    stall_after,
+    hist_pos,
+    hist_vel,
+    hist_z,
+    nhist,
+    H,
+    acc,
+    save_every,
+    out_fields,
+    out_scalars,
+    out_ints,
+    report,
+):
+    """Advance ``nsteps`` steps from global step ``k_start`` at time ``t_start``.
+
+    History (updated in place, so a later call continues seamlessly):
+    ``hist_pos``/``hist_vel`` (2, 2, n+1): [level, x|y, node] for steps k-1 (level 0) and k-2;
+    ``hist_z`` (3, m): unknowns at k-1, k-2, k-3; ``nhist`` = [levels of pos/vel, levels of z];
+    ``H`` (m, m): inverse-Jacobian approximation; ``acc``: accumulators (see ``A_*``).
+
+    Every step whose global index is a multiple of ``save_every`` is written to ``out_fields``
+    (nsave, 6, n+1) as x, y, x_t, y_t, kappa, tension, ``out_scalars`` and ``out_ints``.
+    Returns the number of snapshots written; on failure ``report`` holds code, step, t, step size, residual.
+    """
+    n1 = hist_pos.shape[2]
+    n = n1 - 1
+    h = 1.0 / n
+    m = hist_z.shape[1]
+    wk = np.zeros((N_ROWS, n1))
+    rhs = np.zeros((4, n1))
+    prm = np.zeros(N_PRM)
+    prm[P_B] = B
+    prm[P_MUT] = mu_t
+    prm[P_MUF] = mu_f
+    prm[P_EPS2] = eps * eps
+    prm[P_H] = h
+    prm[P_X0] = hist_pos[0, 0, 0]
+    z = np.empty(m)
+    F = np.empty(m)
+    scratch = np.empty((5, m))
+    info = np.zeros(5)
+    two_pi = 2.0 * math.pi
+    reg_band2 = (10.0 * eps) ** 2
+    isave = 0
+    report[F_CODE] = OK
+    for i in range(nsteps):
+        k = k_start + i + 1
+        t = t_start + (i + 1) * dt
+        prm[P_YLE] = A * math.sin(two_pi * t)
+        if nhist[0] == 1:
+            cv = 2.0 / dt
+            ca = cv / dt
+            for c in range(2):
+                for j in range(n1):
+                    rv = -cv * hist_pos[0, c, j] - hist_vel[0, c, j]
+                    rhs[c, j] = rv
+                    rhs[2 + c, j] = (rv - hist_vel[0, c, j]) / dt
+        else:
+            cv = 1.5 / dt
+            ca = 1.5 * cv / dt
+            for c in range(2):
+                for j in range(n1):
+                    rv = (-4.0 * hist_pos[0, c, j] + hist_pos[1, c, j]) / (2.0 * dt)
+                    rhs[c, j] = rv
+                    rhs[2 + c, j] = (3.0 * rv - 4.0 * hist_vel[0, c, j] + hist_vel[1, c, j]) / (2.0 * dt)
+        prm[P_CV] = cv
+        prm[P_CA] = ca
+        nz = nhist[1]
+        for j in range(m):
+            if nz >= 3:
+                z[j] = 3.0 * hist_z[0, j] - 3.0 * hist_z[1, j] + hist_z[2, j]
+            elif nz == 2:
+                z[j] = 2.0 * hist_z[0, j] - hist_z[1, j]
+            else:
+                z[j] = hist_z[0, j]
+        code = solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, info)
+        if code != OK:
+            report[F_CODE] = code
+            report[F_STEP] = k
+            report[F_T] = t
+            report[F_STEPSIZE] = info[2]
+            report[F_RESIDUAL] = info[3]
+            return isave
+        # accepted: shift the histories
+        for c in range(2):
+            for j in range(n1):
+                hist_pos[1, c, j] = hist_pos[0, c, j]
+                hist_vel[1, c, j] = hist_vel[0, c, j]
+        for j in range(n1):
+            hist_pos[0, 0, j] = wk[X, j]
+            hist_pos[0, 1, j] = wk[Y, j]
+            hist_vel[0, 0, j] = wk[VX, j]
+            hist_vel[0, 1, j] = wk[VY, j]
+        for j in range(m):
+            hist_z[2, j] = hist_z[1, j]
+            hist_z[1, j] = hist_z[0, j]
+            hist_z[0, j] = z[j]
+        nhist[0] = min(nhist[0] + 1, 2)
+        nhist[1] = min(nhist[1] + 1, 3)
+        # energetics
+        power = wk[VY, 0] * info[4]
+        diss = _trapz(wk[DISS], h)
+        if acc[A_HAVE_PREV] != 0.0:
+            acc[A_WORK] += 0.5 * dt * (acc[A_PREV_POWER] + power)
+            acc[A_DISS] += 0.5 * dt * (acc[A_PREV_DISS] + diss)
+        acc[A_PREV_POWER] = power
+        acc[A_PREV_DISS] = diss
+        acc[A_HAVE_PREV] = 1.0
+        # did the regularisation of the unit velocity act? (a whole sub-interval within 10 eps of rest)
+        for j in range(n):
+            if wk[UM, j] ** 2 - eps * eps < reg_band2 and wk[UM, j + 1] ** 2 - eps * eps < reg_band2:
+                if mu_t != 0.0 or mu_f != 0.0:
+                    acc[A_REG] += 1.0
+                break
+        if k % save_every == 0:
+            for j in range(n1):
+                out_fields[isave, 0, j] = wk[X, j]
+                out_fields[isave, 1, j] = wk[Y, j]
+                out_fields[isave, 2, j] = wk[VX, j]
+                out_fields[isave, 3, j] = wk[VY, j]
+                out_fields[isave, 4, j] = wk[KAPPA, j]
+                out_fields[isave, 5, j] = wk[TENSION, j]
+            ke = 0.0
+            be = 0.0
+            for j in range(n1):
+                wj = h if 0 < j < n else 0.5 * h
+                ke += wj * 0.5 * (wk[VX, j] ** 2 + wk[VY, j] ** 2)
+                be += wj * 0.5 * B * wk[KAPPA, j] ** 2
+            out_scalars[isave, S_POWER] = power
+            out_scalars[isave, S_WORK] = acc[A_WORK]
+            out_scalars[isave, S_DISSIPATION] = acc[A_DISS]
+            out_scalars[isave, S_KINETIC] = ke
+            out_scalars[isave, S_BENDING] = be
+            out_scalars[isave, S_RESIDUAL] = info[3]
+            out_ints[isave, I_ITER] = int(info[0])
+            out_ints[isave, I_NEV] = int(info[1])
+            out_ints[isave, I_REG] = int(acc[A_REG])
+            acc[A_REG] = 0.0
+            isave += 1
+    return isave
+
+
+@njit(cache=True)
+def initial_state(kappa0, kappa_t0, x0, x0_t, y0, y0_t, hist_pos, hist_vel):
+    """Shape and velocity at the initial time from kappa, kappa_t (trapezoid, like the residual)."""
+    n1 = kappa0.size
+    n = n1 - 1
+    h = 1.0 / n
+    th = 0.0
+    tht = 0.0
+    hist_pos[0, 0, 0] = x0
+    hist_pos[0, 1, 0] = y0
+    hist_vel[0, 0, 0] = x0_t
+    hist_vel[0, 1, 0] = y0_t
+    c_prev = 1.0
+    s_prev = 0.0
+    fx_prev = 0.0  # d/dt of cos(theta) = -theta_t sin(theta)
+    fy_prev = 0.0
+    for j in range(1, n1):
+        th += 0.5 * h * (kappa0[j - 1] + kappa0[j])
+        tht += 0.5 * h * (kappa_t0[j - 1] + kappa_t0[j])
+        c = math.cos(th)
+        s = math.sin(th)
+        fx = -tht * s
+        fy = tht * c
+        hist_pos[0, 0, j] = hist_pos[0, 0, j - 1] + 0.5 * h * (c_prev + c)
+        hist_pos[0, 1, j] = hist_pos[0, 1, j - 1] + 0.5 * h * (s_prev + s)
+        hist_vel[0, 0, j] = hist_vel[0, 0, j - 1] + 0.5 * h * (fx_prev + fx)
+        hist_vel[0, 1, j] = hist_vel[0, 1, j - 1] + 0.5 * h * (fy_prev + fy)
+        c_prev = c
+        s_prev = s
+        fx_prev = fx
+        fy_prev = fy

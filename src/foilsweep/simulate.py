@@ -1,0 +1,378 @@
+"""One trajectory of the heaved foil as a labelled ``xarray.Dataset`` (the public front of the kernel)."""
+
+from __future__ import annotations
+
+import math
+import numbers
+from collections.abc import Callable
+from datetime import datetime, timezone
+
+import numpy as np
+import xarray as xr
+
+from . import __version__
+from .errors import ConvergenceError
+from .kernel import _stepper as stepper
+
+ArrayLike = np.ndarray | Callable[[np.ndarray], np.ndarray] | None
+
+DEFAULT_N = 64
+DEFAULT_STEPS_PER_PERIOD = 400
+DEFAULT_FRICTION_EPS = 1e-4
+DEFAULT_TOL = 1e-10
+MAX_ITERATIONS = 60
+STALL_AFTER = 12
+
+REFERENCE = (
+    "X. Wang and S. Alben, Dynamics and locomotion of flexible foils in a frictional environment, "
+    "Proc. R. Soc. A (2018)"
+)
+
+_FIELDS = {
+    "x": ("horizontal position", "1"),
+    "y": ("vertical position", "1"),
+    "x_t": ("horizontal velocity", "1"),
+    "y_t": ("vertical velocity", "1"),
+    "kappa": ("curvature", "1"),
+    "tension": ("tension", "1"),
+}
+_SCALARS = {
+    "power": ("input power y_t(0,t) B kappa_s(0,t)", "1"),
+    "work": ("input work integrated from the first step", "1"),
+    "dissipation": ("energy dissipated by friction, integrated from the first step", "1"),
+    "kinetic_energy": ("kinetic energy", "1"),
+    "bending_energy": ("bending energy", "1"),
+    "residual": ("scaled residual max|kappa_new - kappa| B/ca of the accepted iterate", "1"),
+}
+_INTS = {
+    "iterations": ("quasi-Newton iterations of the saved step", "1"),
+    "residual_evaluations": ("residual evaluations of the saved step", "1"),
+    "regularised": ("steps since the previous save in which the friction regularisation acted", "1"),
+}
+
+
+def _check_number(name: str, value, *, positive: bool = False, allow_none: bool = False) -> float | None:
+    if value is None and allow_none:
+        return None
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} must be a real number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    if positive and value <= 0:
+        raise ValueError(f"{name} must be > 0, got {value!r}")
+    if not positive and value < 0:
+        raise ValueError(f"{name} must be >= 0, got {value!r}")
+    return value
+
+
+def _check_int(name: str, value, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ValueError(f"{name} must be an integer, got {value!r}")
+    if value < minimum:
+        raise ValueError(f"{name} must be >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def _on_nodes(name: str, value: ArrayLike, s: np.ndarray) -> np.ndarray:
+    if value is None:
+        return np.zeros_like(s)
+    arr = value(s.copy()) if callable(value) else value
+    arr = np.asarray(arr, dtype=float)
+    if arr.ndim == 0:
+        arr = np.full_like(s, float(arr))
+    if arr.shape != s.shape:
+        raise ValueError(f"{name} must have {s.size} values (one per node s_j = j/n), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite on every node")
+    return arr
+
+
+def default_save_every(steps_per_period: int) -> int:
+    """Largest divisor of ``steps_per_period`` not above steps_per_period/50 (about 50 saves a period)."""
+    target = max(1, steps_per_period // 50)
+    return max(d for d in range(1, target + 1) if steps_per_period % d == 0)
+
+
+def simulate(
+    A: float | None = None,
+    B: float | None = None,
+    mu_t: float | None = None,
+    mu_f: float | None = None,
+    base: str | None = None,
+    periods: float = 20,
+    n: int | None = None,
+    steps_per_period: int | None = None,
+    kappa0: ArrayLike = None,
+    kappa_t0: ArrayLike = None,
+    restart: xr.Dataset | None = None,
+    save_every: int | None = None,
+    friction_eps: float | None = None,
+    tol: float | None = None,
+    progress: Callable[[float, float], None] | None = None,
+) -> xr.Dataset:
+    """Simulate the heaved foil and return the trajectory.
+
+    Parameters
+    ----------
+    A, B, mu_t, mu_f
+        Heave amplitude, bending rigidity, transverse and tangential friction (nondimensional, heave
+        period 1). ``mu_f=None`` means ``mu_f = mu_t``. With ``restart`` any of them left ``None`` is taken
+        from the earlier run; a changed value makes the run a continuation step from that state.
+    base
+        ``"fixed"`` (X0 = 0) or ``"free"`` (X0 from T(0, t) = 0). Default ``"fixed"`` (or the restart's).
+    periods
+        Heave periods to simulate (``periods * steps_per_period`` must be a whole number of steps).
+    n, steps_per_period
+        Arclength intervals (nodes s_j = j/n) and time steps per period. Defaults 64 and 400.
+    kappa0, kappa_t0
+        Initial curvature and its rate: callables of s or arrays on the n+1 nodes; default 0. The
+        initial leading-edge velocity is the heave's, 2 pi A, and X0'(0) = 0.
+    restart
+        A Dataset returned earlier: continue from its final state (the previous steps the BDF formulas
+        need travel with it, with the quasi-Newton inverse Jacobian), so that concatenating the two along
+        ``t`` is one trajectory.
+    save_every
+        Keep every k-th step; default: the largest divisor of steps_per_period not above spp/50.
+    friction_eps
+        Regularisation of the unit velocity, u/sqrt(|u|^2 + eps^2), with eps = friction_eps * 2 pi A
+        (friction_eps itself when A = 0). 0 is the exact Coulomb law. Default 1e-4.
+    tol
+        The step is accepted when the next quasi-Newton correction is below tol * (1 + max|kappa|).
+    progress
+        Optional callable ``progress(t, t_end)`` called every few periods.
+
+    Raises
+    ------
+    ValueError
+        On a bad argument, naming it.
+    ConvergenceError
+        When a step's quasi-Newton solve does not converge (with t, the step and the parameters).
+    """
+    prev = _restart_state(restart) if restart is not None else None
+    given = {"A": A, "B": B, "mu_t": mu_t, "base": base, "n": n, "steps_per_period": steps_per_period}
+    if prev is None:
+        for key in ("A", "B", "mu_t"):
+            if given[key] is None:
+                raise ValueError(f"{key} is required (no restart given)")
+    else:
+        attrs = prev["attrs"]
+        A = attrs["A"] if A is None else A
+        B = attrs["B"] if B is None else B
+        mu_t = attrs["mu_t"] if mu_t is None else mu_t
+        if mu_f is None:
+            mu_f = attrs["mu_f"] if given["mu_t"] is None else None
+        for key, value in (("base", base), ("n", n), ("steps_per_period", steps_per_period)):
+            if value is not None and value != attrs[key]:
+                raise ValueError(
+                    f"{key}={value!r} differs from the restart's {attrs[key]!r}; a restart continues the same "
+                    "discretisation"
+                )
+        base, n, steps_per_period = attrs["base"], attrs["n"], attrs["steps_per_period"]
+        if kappa0 is not None or kappa_t0 is not None:
+            raise ValueError("kappa0/kappa_t0 cannot be combined with restart (the state comes from restart)")
+    A = _check_number("A", A)
+    B = _check_number("B", B, positive=True)
+    mu_t = _check_number("mu_t", mu_t)
+    mu_f = mu_t if mu_f is None else _check_number("mu_f", mu_f)
+    base = "fixed" if base is None else base
+    if base not in ("fixed", "free"):
+        raise ValueError(f"base must be 'fixed' or 'free', got {base!r}")
+    n = _check_int("n", DEFAULT_N if n is None else n, 8)
+    steps_per_period = _check_int(
+        "steps_per_period", DEFAULT_STEPS_PER_PERIOD if steps_per_period is None else steps_per_period, 1
+    )
+    periods = _check_number("periods", periods, positive=True)
+    nsteps = round(periods * steps_per_period)
+    if abs(nsteps - periods * steps_per_period) > 1e-9 * max(1.0, nsteps):
+        raise ValueError(
+            f"periods * steps_per_period must be a whole number of steps, got {periods} * {steps_per_period}"
+        )
+    save_every = default_save_every(steps_per_period) if save_every is None else save_every
+    save_every = _check_int("save_every", save_every, 1)
+    friction_eps = _check_number(
+        "friction_eps", DEFAULT_FRICTION_EPS if friction_eps is None else friction_eps
+    )
+    tol = _check_number("tol", DEFAULT_TOL if tol is None else tol, positive=True)
+    free = base == "free"
+    dt = 1.0 / steps_per_period
+    eps = friction_eps * (2.0 * math.pi * A if A > 0 else 1.0)
+    s = np.linspace(0.0, 1.0, n + 1)
+    m = n + 1 if free else n
+
+    if prev is None:
+        k0 = _on_nodes("kappa0", kappa0, s)
+        kt0 = _on_nodes("kappa_t0", kappa_t0, s)
+        hist_pos = np.zeros((2, 2, n + 1))
+        hist_vel = np.zeros((2, 2, n + 1))
+        stepper.initial_state(k0, kt0, 0.0, 0.0, 0.0, 2.0 * math.pi * A, hist_pos, hist_vel)
+        hist_z = np.zeros((3, m))
+        hist_z[0, :n] = k0[:n]
+        hist_z[1, :n] = k0[:n] - dt * kt0[:n]  # so the first predictor is kappa0 + dt kappa_t0
+        nhist = np.array([1, 2], dtype=np.int64)
+        H = np.zeros((m, m))
+        acc = np.zeros(stepper.N_ACC)
+        k_start, t_start = 0, 0.0
+        first = _initial_snapshot(hist_pos, hist_vel, k0, B)
+        # a fresh inverse Jacobian on the first step
+        need_fd = True
+    else:
+        hist_pos, hist_vel = prev["pos"].copy(), prev["vel"].copy()
+        hist_z, H = prev["z"].copy(), prev["H"].copy()
+        nhist, acc = prev["nhist"].copy(), prev["acc"].copy()
+        k_start, t_start = prev["k"], prev["t"]
+        first = None
+        need_fd = False
+
+    if need_fd:
+        _initial_jacobian(hist_pos, hist_vel, hist_z, nhist, H, free, A, B, mu_t, mu_f, eps, dt, t_start)
+
+    nsave_total = (k_start + nsteps) // save_every - k_start // save_every
+    fields = np.empty((nsave_total, 6, n + 1))
+    scalars = np.empty((nsave_total, stepper.N_SCALARS))
+    ints = np.empty((nsave_total, stepper.N_INTS), dtype=np.int64)
+    report = np.zeros(5)
+    # a few calls so that progress can be shown and Ctrl-C honoured; never Python per step
+    chunk = max(steps_per_period, (nsteps // 20) // steps_per_period * steps_per_period)
+    done = 0
+    isave = 0
+    t_end = t_start + nsteps * dt
+    while done < nsteps:
+        todo = min(chunk, nsteps - done)
+        k = k_start + done
+        nsaved = stepper.run(
+            todo, k, t_start + done * dt, dt, free, A, B, mu_t, mu_f, eps, tol, MAX_ITERATIONS, STALL_AFTER,
+            hist_pos, hist_vel, hist_z, nhist, H, acc, save_every,
+            fields[isave:], scalars[isave:], ints[isave:], report,
+        )  # fmt: skip
+        isave += nsaved
+        if report[stepper.F_CODE] != 0:
+            params = dict(A=A, B=B, mu_t=mu_t, mu_f=mu_f, base=base, n=n, steps_per_period=steps_per_period,
+                          friction_eps=friction_eps, tol=tol)  # fmt: skip
+            why = "a non-finite residual" if report[stepper.F_CODE] == 2 else "stalled"
+            raise ConvergenceError(
+                f"quasi-Newton solve {why} at t={report[stepper.F_T]:.6g} (step {int(report[stepper.F_STEP])}): "
+                f"last correction {report[stepper.F_STEPSIZE]:.3g}, scaled residual "
+                f"{report[stepper.F_RESIDUAL]:.3g}; parameters "
+                + ", ".join(f"{k}={v}" for k, v in params.items()),
+                t=float(report[stepper.F_T]),
+                step=int(report[stepper.F_STEP]),
+                residual=float(report[stepper.F_RESIDUAL]),
+                parameters=params,
+            )
+        done += todo
+        if progress is not None:
+            progress(t_start + done * dt, t_end)
+
+    k_saved = (np.arange(k_start // save_every + 1, (k_start + nsteps) // save_every + 1)) * save_every
+    t = k_saved * dt
+    if first is not None:
+        fields = np.concatenate([first[0][None], fields])
+        scalars = np.concatenate([first[1][None], scalars])
+        ints = np.concatenate([np.zeros((1, stepper.N_INTS), dtype=np.int64), ints])
+        t = np.concatenate([[0.0], t])
+    attrs = {
+        "A": A, "B": B, "mu_t": mu_t, "mu_f": mu_f, "base": base, "n": n,
+        "steps_per_period": steps_per_period, "dt": dt, "save_every": save_every,
+        "friction_eps": friction_eps, "friction_eps_absolute": eps, "tol": tol,
+        "periods": periods, "t_start": t_start,
+    }  # fmt: skip
+    return _dataset(t, s, fields, scalars, ints, attrs, hist_pos, hist_vel, hist_z, nhist, H, acc,
+                    k_start + nsteps, t_end, prev)  # fmt: skip
+
+
+def _initial_snapshot(hist_pos, hist_vel, kappa0, B):
+    n1 = kappa0.size
+    h = 1.0 / (n1 - 1)
+    f = np.empty((6, n1))
+    f[0], f[1] = hist_pos[0, 0], hist_pos[0, 1]
+    f[2], f[3] = hist_vel[0, 0], hist_vel[0, 1]
+    f[4] = kappa0
+    f[5] = np.nan  # tension needs the acceleration, which the start does not give at t = 0
+    w = np.full(n1, h)
+    w[0] = w[-1] = 0.5 * h
+    sc = np.empty(stepper.N_SCALARS)
+    sc[stepper.S_POWER] = np.nan
+    sc[stepper.S_WORK] = 0.0
+    sc[stepper.S_DISSIPATION] = 0.0
+    sc[stepper.S_KINETIC] = 0.5 * np.sum(w * (f[2] ** 2 + f[3] ** 2))
+    sc[stepper.S_BENDING] = 0.5 * B * np.sum(w * kappa0**2)
+    sc[stepper.S_RESIDUAL] = 0.0
+    return f, sc
+
+
+def _initial_jacobian(hist_pos, hist_vel, hist_z, nhist, H, free, A, B, mu_t, mu_f, eps, dt, t0):
+    """Forward-difference inverse Jacobian for the first step, at its predictor."""
+    from .kernel import _residual as r
+
+    n1 = hist_pos.shape[2]
+    m = hist_z.shape[1]
+    prm = np.zeros(r.N_PRM)
+    prm[[r.P_B, r.P_MUT, r.P_MUF, r.P_EPS2, r.P_H]] = B, mu_t, mu_f, eps * eps, 1.0 / (n1 - 1)
+    t1 = t0 + dt
+    prm[r.P_YLE] = A * math.sin(2 * math.pi * t1)
+    cv = 2.0 / dt
+    prm[r.P_CV], prm[r.P_CA] = cv, cv / dt
+    rhs = np.empty((4, n1))
+    rv = -cv * hist_pos[0] - hist_vel[0]
+    rhs[:2] = rv
+    rhs[2:] = (rv - hist_vel[0]) / dt
+    z = 2.0 * hist_z[0] - hist_z[1]
+    wk = np.zeros((r.N_ROWS, n1))
+    F = np.empty(m)
+    from .kernel import evaluate, fd_inverse_jacobian
+
+    evaluate(z, free, prm, rhs, wk, F)
+    fd_inverse_jacobian(z, free, prm, rhs, wk, F, H, np.empty(m))
+
+
+def _restart_state(ds: xr.Dataset) -> dict:
+    if not isinstance(ds, xr.Dataset) or "restart_position" not in ds:
+        raise ValueError("restart must be a Dataset returned by foilsweep.simulate (it has no restart_* state)")
+    return {
+        "attrs": dict(ds.attrs),
+        "pos": np.array(ds["restart_position"].values, dtype=float),
+        "vel": np.array(ds["restart_velocity"].values, dtype=float),
+        "z": np.array(ds["restart_unknowns"].values, dtype=float),
+        "H": np.array(ds["restart_inverse_jacobian"].values, dtype=float),
+        "nhist": np.array(ds["restart_levels"].values, dtype=np.int64),
+        "acc": np.array(ds["restart_accumulators"].values, dtype=float),
+        "k": int(ds.attrs["restart_step"]),
+        "t": float(ds.attrs["restart_t"]),
+    }
+
+
+def _dataset(t, s, fields, scalars, ints, attrs, pos, vel, z, nhist, H, acc, k_end, t_end, prev):
+    data = {}
+    for i, (name, (long_name, units)) in enumerate(_FIELDS.items()):
+        data[name] = (("t", "s"), fields[:, i, :], {"long_name": long_name, "units": units})
+    for i, (name, (long_name, units)) in enumerate(_SCALARS.items()):
+        data[name] = (("t",), scalars[:, i], {"long_name": long_name, "units": units})
+    for i, (name, (long_name, units)) in enumerate(_INTS.items()):
+        data[name] = (("t",), ints[:, i], {"long_name": long_name, "units": units})
+    state = {"long_name": "solver state for restart=", "units": "1"}
+    data["restart_position"] = (("history", "component", "s"), pos, state)
+    data["restart_velocity"] = (("history", "component", "s"), vel, state)
+    data["restart_unknowns"] = (("zhistory", "unknown"), z, state)
+    data["restart_inverse_jacobian"] = (("unknown", "unknown_"), H, state)
+    data["restart_levels"] = (("level",), nhist, state)
+    data["restart_accumulators"] = (("accumulator",), acc, state)
+    coords = {
+        "t": ("t", t, {"long_name": "time", "units": "heave periods"}),
+        "s": ("s", s, {"long_name": "arclength from the leading edge", "units": "1"}),
+    }
+    history = f"{datetime.now(timezone.utc).isoformat(timespec='seconds')} foilsweep.simulate"
+    if prev is not None:
+        history = prev["attrs"].get("history", "") + "\n" + history + " (restart)"
+    attrs = dict(attrs)
+    attrs.update(
+        title="Heaved elastic foil in anisotropic Coulomb friction",
+        source=f"foilsweep {__version__}",
+        foilsweep_version=__version__,
+        history=history,
+        references=REFERENCE,
+        restart_step=int(k_end),
+        restart_t=float(t_end),
+        t_origin=float(prev["attrs"].get("t_origin", 0.0)) if prev is not None else 0.0,
+    )
+    return xr.Dataset(data, coords=coords, attrs=attrs)
