@@ -165,8 +165,8 @@ def simulate(
         for key, value in (("base", base), ("n", n), ("steps_per_period", steps_per_period)):
             if value is not None and value != attrs[key]:
                 raise ValueError(
-                    f"{key}={value!r} differs from the restart's {attrs[key]!r}; a restart continues the same "
-                    "discretisation"
+                    f"{key}={value!r} differs from the restart's {attrs[key]!r}; "
+                    "a restart continues the same discretisation"
                 )
         base, n, steps_per_period = attrs["base"], attrs["n"], attrs["steps_per_period"]
         if kappa0 is not None or kappa_t0 is not None:
@@ -251,7 +251,8 @@ def simulate(
                           friction_eps=friction_eps, tol=tol)  # fmt: skip
             why = "a non-finite residual" if report[stepper.F_CODE] == 2 else "stalled"
             raise ConvergenceError(
-                f"quasi-Newton solve {why} at t={report[stepper.F_T]:.6g} (step {int(report[stepper.F_STEP])}): "
+                f"quasi-Newton solve {why} at t={report[stepper.F_T]:.6g} "
+                f"(step {int(report[stepper.F_STEP])}): "
                 f"last correction {report[stepper.F_STEPSIZE]:.3g}, scaled residual "
                 f"{report[stepper.F_RESIDUAL]:.3g}; parameters "
                 + ", ".join(f"{k}={v}" for k, v in params.items()),
@@ -265,7 +266,7 @@ def simulate(
             progress(t_start + done * dt, t_end)
 
     k_saved = (np.arange(k_start // save_every + 1, (k_start + nsteps) // save_every + 1)) * save_every
-    t = k_saved * dt
+    t = k_saved / steps_per_period
     if first is not None:
         fields = np.concatenate([first[0][None], fields])
         scalars = np.concatenate([first[1][None], scalars])
@@ -328,7 +329,9 @@ def _initial_jacobian(hist_pos, hist_vel, hist_z, nhist, H, free, A, B, mu_t, mu
 
 def _restart_state(ds: xr.Dataset) -> dict:
     if not isinstance(ds, xr.Dataset) or "restart_position" not in ds:
-        raise ValueError("restart must be a Dataset returned by foilsweep.simulate (it has no restart_* state)")
+        raise ValueError(
+            "restart must be a Dataset returned by foilsweep.simulate (it has no restart_* state)"
+        )
     return {
         "attrs": dict(ds.attrs),
         "pos": np.array(ds["restart_position"].values, dtype=float),

@@ -79,26 +79,29 @@ def _broyden_update(H, s, y, Hy, sH):
 
 
 @njit(cache=True)
-def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
-    """Solve F(z) = 0 in place starting from the predictor in ``z``.
+def _norm2(v):
+    acc = 0.0
+    for i in range(v.size):
+        acc += v[i] * v[i]
+    return math.sqrt(acc)
 
-    ``scratch`` is a (5, m) array. On return ``wk`` holds the fields of the accepted ``z`` (the last point
-    evaluated: it is accepted when the next quasi-Newton step would be smaller than ``tol * (1 + max|z|)``).
-    ``out`` receives (iterations, residual evaluations, final step size, scaled residual). Returns a code.
+
+@njit(cache=True)
+def _newton_line_search(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, out):
+    """Fallback: Newton with a fresh finite-difference Jacobian each iteration and backtracking on |F|.
+
+    Used only when the carried Broyden iteration stalls, typically where friction switches direction
+    (part of the foil nearly at rest), the residual is stiff and full steps overshoot.
     """
     m = z.size
-    Fold = scratch[0]
     d = scratch[1]
-    Hy = scratch[2]
-    sH = scratch[3]
     work = scratch[4]
-    g0 = evaluate(z, free, prm, rhs, wk, F)
-    nev = 1
-    it = 0
-    since_refresh = 0
-    refreshed = False
-    code = OK
-    while True:
+    ztrial = scratch[2]
+    nev = 0
+    dn = np.inf
+    g0 = out[4]
+    for it in range(maxit):
+        nev += fd_inverse_jacobian(z, free, prm, rhs, wk, F, H, work)
         for i in range(m):
             acc = 0.0
             row = H[i]
@@ -107,43 +110,95 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
             d[i] = -acc
         dn = _max_abs(d)
         if not math.isfinite(dn):
-            code = NOT_FINITE
-        elif dn <= tol * (1.0 + _max_abs(z)):
-            code = OK
             break
-        else:
-            code = STALLED
-        if code != STALLED or since_refresh >= stall_after or it >= maxit:
-            if refreshed or it >= maxit or not math.isfinite(_max_abs(F)):
-                break
-            nev += fd_inverse_jacobian(z, free, prm, rhs, wk, F, H, work)
+        if dn <= tol * (1.0 + _max_abs(z)):
+            # wk must hold the fields of z: the FD loop left them at a perturbed point
             g0 = evaluate(z, free, prm, rhs, wk, F)
             nev += 1
-            refreshed = True
-            since_refresh = 0
-            continue
+            out[0] += it
+            out[1] += nev
+            out[2] = dn
+            out[4] = g0
+            return OK
+        f0 = _norm2(F)
+        alpha = 1.0
+        for _ in range(40):
+            for i in range(m):
+                ztrial[i] = z[i] + alpha * d[i]
+            g0 = evaluate(ztrial, free, prm, rhs, wk, work)
+            nev += 1
+            f1 = _norm2(work)
+            if math.isfinite(f1) and f1 <= (1.0 - 1e-4 * alpha) * f0:
+                break
+            alpha *= 0.5
+        for i in range(m):
+            z[i] = ztrial[i]
+            F[i] = work[i]
+    out[0] += maxit
+    out[1] += nev
+    out[2] = dn
+    out[4] = g0
+    return STALLED if math.isfinite(dn) else NOT_FINITE
+
+
+@njit(cache=True)
+def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
+    """Solve F(z) = 0 in place starting from the predictor in ``z``.
+
+    ``scratch`` is a (5, m) array. On return ``wk`` holds the fields of the accepted ``z`` (the last point
+    evaluated: it is accepted when the next quasi-Newton step would be smaller than ``tol * (1 + max|z|)``).
+    ``out`` receives (iterations, residual evaluations, final step size, scaled residual, B kappa_s(0)).
+    Broyden from the carried H first; if that stalls (``stall_after`` iterations, a non-finite step, or a
+    rejected update), Newton with fresh Jacobians and a line search takes over. Returns a code.
+    """
+    m = z.size
+    Fold = scratch[0]
+    d = scratch[1]
+    Hy = scratch[2]
+    sH = scratch[3]
+    g0 = evaluate(z, free, prm, rhs, wk, F)
+    nev = 1
+    it = 0
+    code = STALLED
+    dn = np.inf
+    while it < stall_after:
+        for i in range(m):
+            acc = 0.0
+            row = H[i]
+            for j in range(m):
+                acc += row[j] * F[j]
+            d[i] = -acc
+        dn = _max_abs(d)
+        if not math.isfinite(dn):
+            break
+        if dn <= tol * (1.0 + _max_abs(z)):
+            code = OK
+            break
         for i in range(m):
             z[i] += d[i]
             Fold[i] = F[i]
         g0 = evaluate(z, free, prm, rhs, wk, F)
         nev += 1
         it += 1
-        since_refresh += 1
         if not math.isfinite(_max_abs(F)):
-            # a step into a region where the shape blows up: go back and let a fresh Jacobian decide
             for i in range(m):
                 z[i] -= d[i]
             g0 = evaluate(z, free, prm, rhs, wk, F)
             nev += 1
-            since_refresh = stall_after
-            continue
+            break
         for i in range(m):
             Fold[i] = F[i] - Fold[i]
-        _broyden_update(H, d, Fold, Hy, sH)
+        if not _broyden_update(H, d, Fold, Hy, sH):
+            break
     out[0] = it
     out[1] = nev
     out[2] = dn
+    out[4] = g0
+    if code != OK:
+        if not math.isfinite(_max_abs(F)):
+            code = NOT_FINITE
+        else:
+            code = _newton_line_search(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, out)
     # residual scaled by B/ca (curvature units times dt^2 B): comparable across dt and B
     out[3] = _max_abs(F) * prm[P_B] / prm[P_CA]
-    out[4] = g0
     return code

@@ -27,7 +27,6 @@ from numba import njit
 
 from ._broyden import OK, solve
 from ._residual import (
-    COS,
     DISS,
     KAPPA,
     N_PRM,
@@ -41,7 +40,6 @@ from ._residual import (
     P_MUT,
     P_X0,
     P_YLE,
-    SIN,
     TENSION,
     UM,
     VX,
