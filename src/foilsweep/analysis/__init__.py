@@ -1,0 +1,57 @@
+"""Trajectory analysis: periodicity, vibration amplitude, spectra, locomotion, scaling laws, boundary layer.
+
+Every function takes a trajectory ``xarray.Dataset`` as returned by :func:`foilsweep.simulate` (see
+``docs/trajectory.md``) and a window ``periods`` (the last ``periods`` heave periods; default the second
+half of the run), and returns plain numbers, arrays or small named tuples. See ``docs/analysis.md``.
+"""
+
+from .locomotion import (
+    Mean,
+    Settledness,
+    WaveSpeed,
+    drift_per_period,
+    mean_power,
+    mean_speed,
+    period_means,
+    settledness,
+    wave_speed,
+)
+from .periodicity import Periodicity, periodicity, return_mismatch, stroboscopic, symmetry_mismatch
+from .vibration import (
+    Peaks,
+    VibrationAmplitude,
+    linear_resonances,
+    resonance_peaks,
+    spectrum,
+    vibration_amplitude,
+)
+from .window import free_end, leading_edge, samples_per_period, trailing, values_at, window_bounds
+
+__all__ = [
+    "free_end",
+    "leading_edge",
+    "trailing",
+    "samples_per_period",
+    "values_at",
+    "window_bounds",
+    "Periodicity",
+    "periodicity",
+    "return_mismatch",
+    "stroboscopic",
+    "symmetry_mismatch",
+    "VibrationAmplitude",
+    "vibration_amplitude",
+    "spectrum",
+    "Peaks",
+    "resonance_peaks",
+    "linear_resonances",
+    "Mean",
+    "mean_speed",
+    "mean_power",
+    "period_means",
+    "drift_per_period",
+    "WaveSpeed",
+    "wave_speed",
+    "Settledness",
+    "settledness",
+]

@@ -1,0 +1,243 @@
+"""Locomotion: mean speed ū, mean input power P̄, travelling-wave speed, and settledness (drift per period).
+
+Units are nondimensional: velocities in foil lengths per heave period, power in the paper's units of
+y_t(0, t) B kappa_s(0, t). Every mean comes with its drift per period over the window, the least-squares slope
+of the one-period means against the period index, so that slowly settling runs (small mu_f: the net
+horizontal force is of order mu_f and the speed rises for hundreds of periods) can be told from steady ones.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+import xarray as xr
+from scipy.interpolate import CubicSpline
+
+from .periodicity import periodicity, stroboscopic
+from .vibration import _period_segments, vibration_amplitude
+from .window import _check_dataset, _time_step, free_end, trailing, window_bounds
+
+__all__ = [
+    "Mean",
+    "mean_speed",
+    "mean_power",
+    "period_means",
+    "drift_per_period",
+    "WaveSpeed",
+    "wave_speed",
+    "Settledness",
+    "settledness",
+]
+
+
+class Mean(NamedTuple):
+    """A time average over the window and its drift.
+
+    value : float
+        The average over the whole window.
+    drift : float
+        Least-squares slope of the one-period averages against the period index (units of ``value`` per
+        heave period); NaN when the window holds fewer than two whole periods.
+    """
+
+    value: float
+    drift: float
+
+
+def _trapezoid_mean(t: np.ndarray, f: np.ndarray) -> float:
+    return float(np.trapezoid(f, t) / (t[-1] - t[0]))
+
+
+def period_means(t: np.ndarray, f: np.ndarray, lo: float) -> np.ndarray:
+    """One-period trapezoid averages of samples ``f(t)`` over [lo + m, lo + m + 1], m = 0, 1, ..."""
+    return np.array([_trapezoid_mean(t[idx], f[idx]) for idx in _period_segments(t, lo)])
+
+
+def drift_per_period(values) -> float:
+    """Least-squares slope of a per-period sequence against its index (NaN for fewer than two values)."""
+    v = np.asarray(values, dtype=float)
+    if v.size < 2:
+        return float("nan")
+    m = np.arange(v.size, dtype=float)
+    return float(np.polyfit(m, v, 1)[0])
+
+
+def _windowed_mean(ds: xr.Dataset, periods, signal: np.ndarray) -> Mean:
+    lo, _ = window_bounds(ds, periods)
+    w = trailing(ds, periods)
+    t = np.asarray(w.t.values, dtype=float)
+    value = _trapezoid_mean(t, signal)
+    return Mean(value, drift_per_period(period_means(t, signal, lo)))
+
+
+def _space_mean_x_t(w: xr.Dataset) -> np.ndarray:
+    s = np.asarray(w.s.values, dtype=float)
+    x_t = np.asarray(w.x_t.transpose("t", "s").values, dtype=float)
+    return np.trapezoid(x_t, s, axis=1) / (s[-1] - s[0])
+
+
+def mean_speed(ds: xr.Dataset, periods=None) -> Mean:
+    """Mean horizontal velocity ū: the space-time average of x_t(s, t) over the body and the window.
+
+    Negative ū is leftward motion, leading edge first (the paper plots the speed -ū). Space average by the
+    trapezoid rule over the nodes s, time average by the trapezoid rule over the window.
+    """
+    _check_dataset(ds, ("x_t",), dims=("t", "s"))
+    w = trailing(ds, periods)
+    return _windowed_mean(ds, periods, _space_mean_x_t(w))
+
+
+def mean_power(ds: xr.Dataset, periods=None) -> Mean:
+    """Mean input power P̄: time average (trapezoid) of ``ds.power`` over the window.
+
+    ``power`` is y_t(0, t) B kappa_s(0, t), positive when the heave does work on the foil.
+    """
+    _check_dataset(ds, ("power",))
+    w = trailing(ds, periods)
+    return _windowed_mean(ds, periods, np.asarray(w.power.values, dtype=float))
+
+
+class WaveSpeed(NamedTuple):
+    """Travelling-wave diagnostics of the body shape in the frame of the leading edge.
+
+    speed : float
+        Phase speed c of the heave-frequency component of y along xi = x - X0(t), positive toward the free end
+        (foil lengths per period); for a travelling wave y = F(xi - c t) the contours of y(xi, t) are
+        straight lines of slope c. Equal to the wavelength, since the frequency is 1.
+    straightness : float
+        RMS deviation (radians) of that component's phase from the fitted straight line: 0 for straight
+        contours.
+    xi : ndarray
+        Stations along the body used in the fit.
+    phase : ndarray
+        Unwrapped phase of the heave-frequency component at ``xi`` (radians).
+    """
+
+    speed: float
+    straightness: float
+    xi: np.ndarray
+    phase: np.ndarray
+
+
+def wave_speed(
+    ds: xr.Dataset, periods=None, xi_range: tuple[float, float] = (0.3, 0.9), stations: int = 61
+) -> WaveSpeed:
+    """Speed of the travelling wave along the body, from the contours of y(xi, t), xi = x(s, t) - X0(t).
+
+    y is interpolated (cubic spline in s) onto fixed stations xi at every saved time of the window; the
+    heave-frequency Fourier component Y(xi) of y(xi, t) over the window's whole periods is taken; a straight
+    contour pattern y = F(xi - c t) makes arg Y(xi) = const - 2π xi / c, so c follows from a linear fit of the
+    phase over ``xi_range`` (away from the leading-edge boundary layer and the free end).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Trajectory with ``x`` and ``y``.
+    periods : float, optional
+        Window (default: the second half of the run).
+    xi_range : (float, float)
+        Fitted range of xi, as fractions of the shortest horizontal extent of the body in the window.
+    stations : int
+        Number of xi stations.
+    """
+    _check_dataset(ds, ("x", "y"), dims=("t", "s"))
+    lo_f, hi_f = (float(v) for v in xi_range)
+    if not 0 <= lo_f < hi_f <= 1:
+        raise ValueError(f"xi_range must satisfy 0 <= lo < hi <= 1, got {xi_range!r}")
+    w = trailing(ds, periods)
+    t = np.asarray(w.t.values, dtype=float)
+    h = _time_step(t)
+    whole = np.floor(t[-1] - t[0] + 1e-6)
+    M = int(round(whole / h))
+    if whole < 1:
+        raise ValueError(f"periods={periods!r}: the window must hold at least one whole heave period")
+    x = np.asarray(w.x.transpose("t", "s").values, dtype=float)[-M - 1 : -1]
+    y = np.asarray(w.y.transpose("t", "s").values, dtype=float)[-M - 1 : -1]
+    tt = t[-M - 1 : -1]
+    s = np.asarray(w.s.values, dtype=float)
+    xi = x - x[:, :1]
+    if np.any(np.diff(xi, axis=1) <= 0):
+        raise ValueError("ds: the body folds back (x not increasing along s), xi is not a coordinate")
+    extent = float(np.min(xi[:, -1]))
+    grid = np.linspace(lo_f * extent, hi_f * extent, int(stations))
+    Y = np.zeros(grid.size, dtype=complex)
+    for k in range(M):
+        # s(xi) then y(s(xi)): both smooth along the body
+        s_of_xi = CubicSpline(xi[k], s)(grid)
+        Y += CubicSpline(s, y[k])(s_of_xi) * np.exp(-2j * np.pi * tt[k])
+    phase = np.unwrap(np.angle(Y))
+    slope, intercept = np.polyfit(grid, phase, 1)
+    resid = phase - (slope * grid + intercept)
+    speed = -2 * np.pi / slope if slope != 0 else float("inf")
+    return WaveSpeed(float(speed), float(np.sqrt(np.mean(resid**2))), grid, phase)
+
+
+class Settledness(NamedTuple):
+    """Relative drift per heave period of every periodic measure over the window (NaN where not defined).
+
+    steady : bool
+        True when every defined drift, accumulated over the window, stays below ``rtol`` of its scale.
+    speed, power, amplitude : float
+        Drift per period of ū, P̄ and A_v, each divided by its scale (|value|, floored at ``rtol`` times the
+        motion's own scale so that a vanishing mean does not make its drift look huge).
+    stroboscopic : float
+        Largest drift per period of the stroboscopic points within each phase class of the detected period
+        (1 when not periodic), relative to the motion's scale.
+    window : float
+        Window length in periods (the protocol the numbers come from).
+    """
+
+    steady: bool
+    speed: float
+    power: float
+    amplitude: float
+    stroboscopic: float
+    window: float
+
+
+def settledness(ds: xr.Dataset, periods=None, rtol: float = 1e-2) -> Settledness:
+    """Drift per period of ū, P̄, A_v and the stroboscopic map over the window, and whether the run is steady.
+
+    A measure counts as steady when |drift| times the window length is below ``rtol`` times its scale,
+    i.e. it changes by less than a fraction ``rtol`` across the window.
+    """
+    rtol = float(rtol)
+    if not np.isfinite(rtol) or rtol <= 0:
+        raise ValueError(f"rtol must be a positive number, got {rtol!r}")
+    lo, hi = window_bounds(ds, periods)
+    length = hi - lo
+    end = free_end(trailing(ds, periods))
+    velocity_scale = float(np.sqrt(np.mean(np.asarray(end.y_t.values) ** 2))) if "y_t" in end else 1.0
+
+    def relative(mean: Mean, floor: float) -> float:
+        return abs(mean.drift) / max(abs(mean.value), rtol * floor, 1e-300)
+
+    speed = relative(mean_speed(ds, periods), velocity_scale) if "x_t" in ds else float("nan")
+    if "power" in ds:
+        p = np.asarray(trailing(ds, periods).power.values, dtype=float)
+        power = relative(mean_power(ds, periods), float(np.sqrt(np.mean(p**2))))
+    else:
+        power = float("nan")
+    va = vibration_amplitude(ds, periods)
+    amp_values = 0.5 * (va.positive - va.negative)
+    amplitude = abs(drift_per_period(amp_values)) / max(va.amplitude, 1e-300)
+    strobe = float("nan")
+    if "y_t" in ds:
+        try:
+            N = periodicity(ds, periods).period or 1
+        except ValueError:
+            N = 0
+        if N:
+            _, P, scale = stroboscopic(ds, periods)
+            P = P / scale
+            slopes = [
+                np.max(np.abs(np.polyfit(np.arange(P[r::N].shape[0]) * N, P[r::N], 1)[0]))
+                for r in range(N)
+                if P[r::N].shape[0] >= 2
+            ]
+            strobe = float(max(slopes)) if slopes else float("nan")
+    drifts = np.array([speed, power, amplitude, strobe])
+    defined = drifts[np.isfinite(drifts)]
+    steady = bool(np.all(defined * length < rtol)) if defined.size else False
+    return Settledness(steady, speed, power, amplitude, strobe, float(length))
