@@ -1,0 +1,281 @@
+"""Shared pieces of the figure functions: the style, the paper's state markers, cube selection helpers."""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Iterable
+from contextlib import contextmanager
+from importlib import resources
+
+import matplotlib
+
+matplotlib.use("Agg", force=False)
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import xarray as xr  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+
+PARAMETER_DIMS = ("A", "B", "mu_t", "mu_f")
+
+# Axis labels in the paper's symbols.
+LABELS = {
+    "A": r"$A$",
+    "B": r"$B$",
+    "mu": r"$\mu$",
+    "mu_t": r"$\mu_t$",
+    "mu_f": r"$\mu_f$",
+    "amplitude": r"$A_v$",
+    "speed": r"$-\bar{u}$",
+    "power": r"$\bar{P}$",
+    "t": r"$t$",
+    "x": r"$x$",
+    "y": r"$y$",
+    "y_t": r"$\partial_t y$",
+    "frequency": r"frequency $f$",
+    "spectrum": r"$|\hat{f}|$",
+}
+
+SYMMETRIC_COLOR = "k"
+ASYMMETRIC_COLOR = "#C0392B"
+NONPERIODIC_COLOR = "0.45"
+FAILED_COLOR = "0.7"
+ASTERISK = (6, 2, 0)  # six-armed asterisk, the caption's \ast
+
+# (period, symmetric) -> (marker, filled) exactly as the captions of fig:periodiag and fig:periodiagA
+# (where the two captions disagree on the symmetry of x and <, fig:periodiag's reading is kept; the other
+# symmetry of the same period then gets the same glyph in the other colour, see state_style).
+PAPER_MARKERS: dict[tuple[int, bool], tuple[object, bool]] = {
+    (1, True): ("+", False),
+    (1, False): (">", False),
+    (3, True): ("x", False),
+    (5, False): ("s", False),
+    (6, True): ("^", False),
+    (7, True): ("*", False),
+    (9, True): ("v", False),
+    (10, False): ("<", False),
+    (13, False): ("D", False),
+    (15, True): (ASTERISK, False),
+    (17, True): ("o", True),
+}
+
+# The legend entries each periodicity diagram's caption lists, in the caption's order.
+PERIODIAG_STATES = [
+    (0, None),
+    (1, True),
+    (1, False),
+    (3, True),
+    (5, False),
+    (6, True),
+    (9, True),
+    (10, False),
+    (13, False),
+]
+PERIODIAGA_STATES = [
+    (0, None),
+    (1, True),
+    (1, False),
+    (3, True),
+    (7, True),
+    (9, True),
+    (10, False),
+    (15, True),
+    (17, True),
+]
+
+
+def style_path() -> str:
+    """Path of the shared matplotlib style file shipped with the package."""
+    return str(resources.files("foilsweep.figures") / "foilsweep.mplstyle")
+
+
+@contextmanager
+def paper_style():
+    """Context in which every figure is drawn: the shared style file."""
+    with plt.style.context(style_path()):
+        yield
+
+
+def styled(function):
+    """Decorator: draw the whole figure inside the shared style (rcParams are read when artists are made)."""
+
+    @functools.wraps(function)
+    def wrapper(*args, **kwargs):
+        with paper_style():
+            return function(*args, **kwargs)
+
+    return wrapper
+
+
+def new_figure(nrows: int, ncols: int, figsize: tuple[float, float], **kwargs) -> tuple[Figure, np.ndarray]:
+    """A Figure (not attached to pyplot's global state) and a 2-D array of its axes."""
+    fig = Figure(figsize=figsize, layout="constrained")
+    axes = fig.subplots(nrows, ncols, squeeze=False, **kwargs)
+    return fig, axes
+
+
+def panel_label(ax, index: int, text: str | None = None) -> None:
+    """Paper-style panel tag "(a)", "(b)", ... in the top-left corner, with an optional title."""
+    tag = f"({chr(ord('a') + index)})"
+    ax.set_title(f"{tag} {text}" if text else tag, loc="left", fontsize=9)
+
+
+def state_label(period: int, symmetric: bool | None) -> str:
+    """Short legend text of a dynamical state: "non-periodic", "sym P1", "asym P13"."""
+    if period is None or period <= 0:
+        return "non-periodic"
+    return f"{'sym' if symmetric else 'asym'} P{int(period)}"
+
+
+def state_style(period: int, symmetric: bool | None) -> dict:
+    """Marker keywords (marker, colours, label) for a (period, symmetric) state; every pair gets one.
+
+    Non-periodic is an open circle. Listed pairs use the paper's glyph; the other symmetry of a listed period
+    uses the same glyph in the other colour; any other period falls back to its number as a text marker.
+    """
+    label = state_label(period, symmetric)
+    if period is None or period <= 0:
+        return dict(
+            marker="o",
+            markerfacecolor="none",
+            markeredgecolor=NONPERIODIC_COLOR,
+            color=NONPERIODIC_COLOR,
+            label=label,
+        )
+    period = int(period)
+    symmetric = bool(symmetric)
+    color = SYMMETRIC_COLOR if symmetric else ASYMMETRIC_COLOR
+    if (period, symmetric) in PAPER_MARKERS:
+        marker, filled = PAPER_MARKERS[(period, symmetric)]
+    elif (period, not symmetric) in PAPER_MARKERS:
+        marker, filled = PAPER_MARKERS[(period, not symmetric)]
+    else:
+        marker, filled = rf"$\mathregular{{{period}}}$", True
+    face = color if filled else "none"
+    return dict(marker=marker, markerfacecolor=face, markeredgecolor=color, color=color, label=label)
+
+
+FAILED_STYLE = dict(
+    marker="$?$",
+    markerfacecolor=FAILED_COLOR,
+    markeredgecolor=FAILED_COLOR,
+    color=FAILED_COLOR,
+    label="failed",
+)
+
+
+def state_handles(states: Iterable[tuple[int, bool | None]], failed: bool = False) -> list[Line2D]:
+    """Legend handles for the given states (in order, without duplicates), optionally with "failed"."""
+    seen: list[str] = []
+    handles = []
+    for period, symmetric in states:
+        style = state_style(period, symmetric)
+        if style["label"] in seen:
+            continue
+        seen.append(style["label"])
+        handles.append(Line2D([], [], linestyle="none", markersize=6, **style))
+    if failed:
+        handles.append(Line2D([], [], linestyle="none", markersize=6, **FAILED_STYLE))
+    return handles
+
+
+def converged(cube: xr.Dataset) -> xr.DataArray:
+    """Boolean mask of the points whose simulation finished (status converged / ok), any encoding."""
+    if "status" not in cube:
+        return xr.ones_like(cube[next(iter(cube.data_vars))], dtype=bool)
+    status = cube["status"]
+    if status.dtype.kind in "OUS":
+        values = np.char.lower(np.asarray(status.values, dtype=str))
+        ok = np.isin(values, ["converged", "ok", "done", "success", "succeeded"])
+        return xr.DataArray(ok, dims=status.dims, coords=status.coords)
+    flag = status.attrs.get("flag_meanings", "")
+    if flag:
+        names = flag.split()
+        values = np.asarray(status.attrs.get("flag_values", list(range(len(names)))))
+        ok_codes = [
+            v for v, n in zip(values, names, strict=False) if n.lower() in ("converged", "ok", "done")
+        ]
+        return status.isin(ok_codes)
+    return status == 0
+
+
+def only(cube: xr.Dataset, keep: Iterable[str] = (), **selection) -> xr.Dataset:
+    """Select ``selection`` (nearest values) and drop every other length-1 parameter dimension.
+
+    Raises ValueError naming the dimension if a parameter dimension not in ``keep`` has several values,
+    so a figure never silently averages or picks from a cube built for another purpose.
+    """
+    keep = set(keep)
+    for dim, value in selection.items():
+        if dim in cube.dims:
+            cube = cube.sel({dim: value}, method="nearest")
+        elif dim in cube.coords and cube[dim].ndim == 0:
+            continue
+        else:
+            raise ValueError(f"cube has no dimension {dim!r} to select {value!r} from")
+    for dim in [d for d in PARAMETER_DIMS if d in cube.dims and d not in keep]:
+        if cube.sizes[dim] != 1:
+            raise ValueError(f"cube has {cube.sizes[dim]} values of {dim}; this figure expects one")
+        cube = cube.isel({dim: 0})
+    return cube
+
+
+def values(cube: xr.Dataset, dim: str) -> np.ndarray:
+    """The coordinate values of a dimension as a float array."""
+    return np.asarray(cube[dim].values, dtype=float)
+
+
+def fmt(value: float) -> str:
+    """Compact number for titles and legends (0.05, 3.05, 100)."""
+    return f"{float(value):.3g}"
+
+
+def branch_names(cube: xr.Dataset) -> list[str]:
+    """The branch labels of a continuation cube, or [None] if it has no branch dimension."""
+    if "branch" not in cube.dims:
+        return [None]
+    return [str(b) for b in cube["branch"].values]
+
+
+def by_branch(cube: xr.Dataset, branch):
+    """The part of the cube on one branch (the cube itself when it has no branch dimension)."""
+    if branch is None or "branch" not in cube.dims:
+        return cube
+    return cube.sel(branch=branch)
+
+
+BRANCH_LINESTYLE = {None: "-", "forward": "-", "backward": "--"}
+
+
+def draw_shapes(
+    ax,
+    shape_x: np.ndarray,
+    shape_y: np.ndarray,
+    *,
+    dx: float = 0.0,
+    dy: float = 0.0,
+    leading_edge: bool = False,
+    recentre: float | None = None,
+    color: str = "k",
+) -> None:
+    """Draw one period of foil shapes (phase, s) as thin lines, optionally the leading-edge path and a copy
+    re-centred on the leading edge at horizontal offset ``recentre``."""
+    n_phase = shape_x.shape[0]
+    shades = np.linspace(0.25, 1.0, n_phase)
+    for k in range(n_phase):
+        ax.plot(shape_x[k] + dx, shape_y[k] + dy, color=color, alpha=float(shades[k]), linewidth=0.6)
+    if leading_edge:
+        ax.plot(shape_x[:, 0] + dx, shape_y[:, 0] + dy, color=ASYMMETRIC_COLOR, linewidth=1.2)
+    if recentre is not None:
+        centred = shape_x - shape_x[:, :1]
+        for k in range(n_phase):
+            ax.plot(
+                centred[k] + recentre, shape_y[k] + dy, color=color, alpha=float(shades[k]), linewidth=0.6
+            )
+    ax.set_aspect("equal", adjustable="datalim")
+
+
+def no_data(ax, text: str = "no points") -> None:
+    """Mark an empty panel instead of leaving it blank."""
+    ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", color="0.5")

@@ -1,0 +1,362 @@
+"""Figures of the fixed-base sections (X0 = 0, one friction coefficient mu = mu_t = mu_f), from cubes."""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+from matplotlib.figure import Figure
+
+from foilsweep import linear
+
+from ._common import (
+    BRANCH_LINESTYLE,
+    FAILED_STYLE,
+    LABELS,
+    PERIODIAG_STATES,
+    PERIODIAGA_STATES,
+    branch_names,
+    by_branch,
+    converged,
+    draw_shapes,
+    fmt,
+    new_figure,
+    no_data,
+    only,
+    panel_label,
+    state_handles,
+    state_label,
+    state_style,
+    styled,
+    values,
+)
+
+# fig:periodorbit and fig:FreqMu1A0.3: the state the paper reports at each B (A = 0.3, mu = 1).
+PAPER_ORBIT_STATES = {
+    0.6: (1, True),
+    0.5: (1, False),
+    0.48: (13, False),
+    0.45: (10, False),
+    0.4: (5, False),
+    0.35: (1, True),
+    0.33: (3, True),
+    0.31: (0, None),
+    0.3: (9, True),
+    0.2: (0, None),
+}
+
+
+def _state_scatter(ax, cube: xr.Dataset, xdim: str, ydim: str) -> tuple[list, bool]:
+    """Draw one marker per (xdim, ydim) point of a 2-D cube slice; return the states seen and any failure."""
+    ok = converged(cube).transpose(xdim, ydim).values
+    period = cube["period"].transpose(xdim, ydim).values
+    symmetric = cube["symmetric"].transpose(xdim, ydim).values
+    xs, ys = values(cube, xdim), values(cube, ydim)
+    groups: dict[str, list] = {}
+    styles: dict[str, dict] = {}
+    seen = []
+    failed = False
+    for i, xv in enumerate(xs):
+        for j, yv in enumerate(ys):
+            if not ok[i, j]:
+                groups.setdefault("failed", []).append((xv, yv))
+                styles["failed"] = FAILED_STYLE
+                failed = True
+                continue
+            p = int(period[i, j]) if np.isfinite(period[i, j]) else 0
+            state = (p, bool(symmetric[i, j]) if p > 0 else None)
+            style = state_style(*state)
+            groups.setdefault(style["label"], []).append((xv, yv))
+            styles[style["label"]] = style
+            seen.append(state)
+    for label, points in groups.items():
+        style = dict(styles[label])
+        style.pop("label")
+        pts = np.array(points)
+        ax.plot(pts[:, 0], pts[:, 1], linestyle="none", markersize=6, **style)
+    return seen, failed
+
+
+def _periodicity_diagram(
+    cube: xr.Dataset, xdim: str, fixed: dict, caption_states: list, split: float, xlabel: str
+) -> Figure:
+    cube = only(cube, keep=(xdim, "mu_t"), **fixed)
+    fig, axes = new_figure(1, 2, (7.2, 3.2))
+    mu = values(cube, "mu_t")
+    parts = [
+        ("mu_t", mu < split, rf"$\mu < {fmt(split)}$"),
+        ("mu_t", mu >= split, rf"$\mu \geq {fmt(split)}$"),
+    ]
+    seen_all, failed_all = [], False
+    for k, (ax, (_, mask, title)) in enumerate(zip(axes.flat, parts, strict=True)):
+        panel_label(ax, k, title)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(LABELS["mu"])
+        if not mask.any():
+            no_data(ax)
+            continue
+        part = cube.isel(mu_t=np.flatnonzero(mask))
+        seen, failed = _state_scatter(ax, part, xdim, "mu_t")
+        seen_all += seen
+        failed_all |= failed
+        if part.sizes["mu_t"] > 1 and np.ptp(np.log10(values(part, "mu_t"))) > 1:
+            ax.set_yscale("log")
+        if cube.sizes[xdim] > 1 and np.ptp(np.log10(values(cube, xdim))) > 1:
+            ax.set_xscale("log")
+    extra = [s for s in seen_all if state_label(*s) not in {state_label(*c) for c in caption_states}]
+    handles = state_handles(
+        list(caption_states) + sorted(set(extra), key=lambda s: (s[0], not s[1])), failed=failed_all
+    )
+    fig.legend(handles=handles, loc="outside right center", title="state after the run")
+    return fig
+
+
+@styled
+def plot_periodiag(cube: xr.Dataset, split: float = 1.0) -> Figure:
+    """fig:periodiag: state after the run on the (B, mu) plane at fixed A; (a) mu < split, (b) mu >= split."""
+    A = float(cube["A"].values.flat[0])
+    fig = _periodicity_diagram(cube, "B", {}, PERIODIAG_STATES, split, LABELS["B"])
+    fig.suptitle(rf"Periodicity, $A = {fmt(A)}$, {_run_note(cube)}", fontsize=9)
+    return fig
+
+
+@styled
+def plot_periodiagA(cube: xr.Dataset, split: float = 1.0) -> Figure:
+    """fig:periodiagA: state after the run on the (A, mu) plane at fixed B; two mu ranges."""
+    B = float(cube["B"].values.flat[0])
+    fig = _periodicity_diagram(cube, "A", {}, PERIODIAGA_STATES, split, LABELS["A"])
+    fig.suptitle(rf"Periodicity, $B = {fmt(B)}$, {_run_note(cube)}", fontsize=9)
+    return fig
+
+
+def _run_note(cube: xr.Dataset) -> str:
+    """Protocol note for titles: periods simulated and window analysed, when the cube says."""
+    config = cube.attrs.get("config")
+    periods = cube.attrs.get("periods")
+    window = cube.attrs.get("window")
+    if isinstance(config, dict):
+        periods = periods or config.get("periods")
+        window = window or config.get("window")
+    parts = []
+    if periods:
+        parts.append(f"{periods} periods")
+    if window:
+        parts.append(f"last {window} analysed")
+    return ", ".join(parts) if parts else "run length as in the cube"
+
+
+@styled
+def plot_FreqMu1A03(cube: xr.Dataset, f_max: float = 4.0) -> Figure:
+    """fig:FreqMu1A0.3: (a) per-period positive and negative free-end maxima A_v vs B;
+    (b) free-end spectrum vs B, each normalised by that B's largest A_v."""
+    cube = only(cube, keep=("B",))
+    fig, axes = new_figure(1, 2, (7.2, 3.2))
+    ax = axes[0, 0]
+    B = values(cube, "B")
+    ok = converged(cube).values
+    for name, color in (("amplitude_positive", "k"), ("amplitude_negative", "C1")):
+        data = cube[name].transpose("B", ...).values
+        for i in np.flatnonzero(ok):
+            v = data[i][np.isfinite(data[i])]
+            ax.plot(np.full(v.size, B[i]), v, ".", color=color, markersize=2)
+    ax.axhline(0.0, color="0.7", linewidth=0.5)
+    ax.set_xlabel(LABELS["B"])
+    ax.set_ylabel(LABELS["amplitude"])
+    panel_label(ax, 0, "per-period free-end maxima")
+    ax = axes[0, 1]
+    spec = cube["spectrum"].transpose("B", "frequency")
+    f = values(cube, "frequency")
+    scale = np.nanmax(
+        np.abs(
+            np.stack(
+                [
+                    cube["amplitude_positive"].transpose("B", ...).values,
+                    cube["amplitude_negative"].transpose("B", ...).values,
+                ],
+                -1,
+            ).reshape(B.size, -1)
+        ),
+        axis=1,
+    )
+    scale = np.where(np.isfinite(scale) & (scale > 0), scale, 1.0)
+    norm = spec.values / scale[:, None]
+    keep = f <= f_max
+    with np.errstate(divide="ignore"):
+        image = np.log10(np.where(norm > 0, norm, np.nan))[:, keep]
+    order = np.argsort(B)
+    mesh = ax.pcolormesh(B[order], f[keep], image[order].T, shading="nearest", cmap="magma")
+    fig.colorbar(mesh, ax=ax, label=r"$\log_{10}$(spectrum / max $A_v$)")
+    ax.set_xlabel(LABELS["B"])
+    ax.set_ylabel(LABELS["frequency"])
+    panel_label(ax, 1, "free-end spectrum")
+    A = float(cube["A"].values)
+    mu = float(cube["mu_t"].values)
+    fig.suptitle(rf"Bifurcation diagram, $A = {fmt(A)}$, $\mu = {fmt(mu)}$, {_run_note(cube)}", fontsize=9)
+    return fig
+
+
+def _point_state(point: xr.Dataset) -> tuple[int, bool | None]:
+    p = int(point["period"].values) if np.isfinite(point["period"].values) else 0
+    return (p, bool(point["symmetric"].values) if p > 0 else None)
+
+
+@styled
+def plot_periodorbit(cube: xr.Dataset) -> Figure:
+    """fig:periodorbit: for each B (up to 10), snapshots of the foil and the free-end phase plot
+    (y_t vs y), laid out as the paper: rows 1 and 3 snapshots, rows 2 and 4 phase plots."""
+    cube = only(cube, keep=("B",))
+    B = np.sort(values(cube, "B"))[::-1][:10]
+    fig, axes = new_figure(4, 5, (9.5, 7.6))
+    ok = converged(cube)
+    for k, b in enumerate(B):
+        point = cube.sel(B=b)
+        row, col = 2 * (k // 5), k % 5
+        snap, phase = axes[row, col], axes[row + 1, col]
+        paper = min(PAPER_ORBIT_STATES, key=lambda v: abs(v - b))
+        paper_text = state_label(*PAPER_ORBIT_STATES[paper]) if abs(paper - b) < 1e-9 else "-"
+        if not bool(ok.sel(B=b)):
+            no_data(snap, "failed")
+            no_data(phase, "failed")
+        else:
+            draw_shapes(snap, point["shape_x"].values, point["shape_y"].values)
+            phase.plot(point["tip_y"].values, point["tip_y_t"].values, color="k", linewidth=0.5)
+            ours = state_label(*_point_state(point))
+            snap.set_title(
+                f"({chr(97 + k if k < 5 else 102 + k)}) $B={fmt(b)}$\n{ours} (paper: {paper_text})",
+                loc="left",
+                fontsize=7,
+            )
+        phase.set_title(f"({chr(102 + k if k < 5 else 107 + k)})", loc="left", fontsize=7)
+        snap.set_xlabel(LABELS["x"])
+        snap.set_ylabel(LABELS["y"])
+        phase.set_xlabel(LABELS["y"])
+        phase.set_ylabel(LABELS["y_t"])
+    for k in range(B.size, 10):
+        row, col = 2 * (k // 5), k % 5
+        no_data(axes[row, col])
+        no_data(axes[row + 1, col])
+    A = float(cube["A"].values)
+    mu = float(cube["mu_t"].values)
+    fig.suptitle(rf"Snapshots and free-end phase plots, $A = {fmt(A)}$, $\mu = {fmt(mu)}$", fontsize=9)
+    return fig
+
+
+def _amplitude_curves(
+    ax, cube: xr.Dataset, series_dim: str, symmetric_p1_only: bool = False, label_fmt: str = r"$\mu = {}$"
+) -> None:
+    """A_v vs B, one curve per value of ``series_dim`` (and per continuation branch)."""
+    for k, value in enumerate(values(cube, series_dim)):
+        part = cube.sel({series_dim: value})
+        for branch in branch_names(part):
+            sub = by_branch(part, branch)
+            B = values(sub, "B")
+            a = sub["amplitude"].values.astype(float).copy()
+            mask = converged(sub).values
+            if symmetric_p1_only:
+                mask &= (sub["period"].values == 1) & sub["symmetric"].values.astype(bool)
+            a[~mask] = np.nan
+            order = np.argsort(B)
+            label = label_fmt.format(fmt(value)) if branch in (None, "forward") else None
+            ax.plot(
+                B[order],
+                a[order],
+                BRANCH_LINESTYLE.get(branch, ":"),
+                color=f"C{k}",
+                marker=".",
+                markersize=3,
+                label=label,
+            )
+
+
+@styled
+def plot_resonancemu(cube: xr.Dataset, modes_cube: xr.Dataset) -> Figure:
+    """fig:resonancemu: (a) A_v vs B for each mu with the linear mu = 0 curve dashed and the linear
+    resonances B_i = 4π²/omega_i^4 marked; (b)-(e) one-period snapshots at the modes cube's B values."""
+    cube = only(cube, keep=("B", "mu_t"))
+    modes_cube = only(modes_cube, keep=("B",))
+    fig = Figure(figsize=(7.2, 6.0), layout="constrained")
+    grid = fig.add_gridspec(2, 4, height_ratios=[1.5, 1])
+    ax = fig.add_subplot(grid[0, :])
+    _amplitude_curves(ax, cube, "mu_t")
+    A = float(cube["A"].values)
+    B = values(cube, "B")
+    curve_B = np.geomspace(B.min(), B.max(), 600)
+    ax.plot(
+        curve_B,
+        linear.amplitude_curve(A, curve_B),
+        "--",
+        color="0.4",
+        linewidth=0.8,
+        label=r"linear, $\mu = 0$",
+    )
+    for b in linear.resonant_B(6):
+        if B.min() <= b <= B.max():
+            ax.axvline(b, color="0.8", linewidth=0.6, zorder=0)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(LABELS["B"])
+    ax.set_ylabel(LABELS["amplitude"])
+    ax.legend(loc="upper left")
+    panel_label(ax, 0, rf"$A = {fmt(A)}$")
+    snaps = np.sort(values(modes_cube, "B"))[::-1][:4]
+    ok = converged(modes_cube)
+    for k in range(4):
+        sax = fig.add_subplot(grid[1, k])
+        sax.set_xlabel(LABELS["x"])
+        sax.set_ylabel(LABELS["y"])
+        if k >= snaps.size or not bool(ok.sel(B=snaps[k])):
+            no_data(sax)
+            panel_label(sax, k + 1)
+            continue
+        point = modes_cube.sel(B=snaps[k])
+        draw_shapes(sax, point["shape_x"].values, point["shape_y"].values)
+        panel_label(sax, k + 1, rf"$B = {fmt(snaps[k])}$, $\mu = {fmt(float(point['mu_t'].values))}$")
+    return fig
+
+
+@styled
+def plot_resonanceA(
+    cube: xr.Dataset, zoom_cube: xr.Dataset, snapshot_A: float = 0.3, snapshot_B: float = 3.05
+) -> Figure:
+    """fig:resonanceA: (a) A_v vs B for each A, symmetric period-1 states only; (b) the continuation
+    branches near the first resonance; (c), (d) one-period snapshots on the lower and upper branch."""
+    cube = only(cube, keep=("A", "B") + (("branch",) if "branch" in cube.dims else ()))
+    zoom = only(zoom_cube, keep=("A", "B"))
+    fig, axes = new_figure(2, 2, (7.2, 6.0))
+    ax = axes[0, 0]
+    _amplitude_curves(ax, cube, "A", symmetric_p1_only=True, label_fmt=r"$A = {}$")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(LABELS["B"])
+    ax.set_ylabel(LABELS["amplitude"])
+    ax.legend(loc="lower left", ncol=2)
+    mu = float(cube["mu_t"].values)
+    panel_label(ax, 0, rf"sym P1 only, $\mu = {fmt(mu)}$")
+    ax = axes[0, 1]
+    _amplitude_curves(ax, zoom, "A", symmetric_p1_only=False, label_fmt=r"$A = {}$")
+    ax.set_xlabel(LABELS["B"])
+    ax.set_ylabel(LABELS["amplitude"])
+    ax.legend(loc="best", title="solid: B increasing\ndashed: B decreasing")
+    panel_label(ax, 1, "near the first resonance")
+    point = zoom.sel(A=snapshot_A, B=snapshot_B, method="nearest")
+    branches = branch_names(point)
+    amplitudes = [float(by_branch(point, b)["amplitude"].values) for b in branches]
+    order = np.argsort(amplitudes)
+    names = ["lower", "upper"]
+    for k in range(2):
+        sax = axes[1, k]
+        sax.set_xlabel(LABELS["x"])
+        sax.set_ylabel(LABELS["y"])
+        if k >= len(branches):
+            no_data(sax, "no second branch")
+            panel_label(sax, 2 + k, f"{names[k]} branch")
+            continue
+        branch = branches[order[k] if len(branches) > 1 else 0]
+        sub = by_branch(point, branch)
+        draw_shapes(sax, sub["shape_x"].values, sub["shape_y"].values)
+        panel_label(
+            sax,
+            2 + k,
+            rf"{names[k]} branch ({branch}), $A = {fmt(float(sub['A'].values))}$, "
+            rf"$B = {fmt(float(sub['B'].values))}$",
+        )
+    return fig

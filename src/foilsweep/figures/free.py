@@ -1,0 +1,320 @@
+"""Figures of the free-locomotion section (leading edge free in x, T(0, t) = 0, mu_f != mu_t), from cubes."""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+from matplotlib.figure import Figure
+
+from ._common import (
+    LABELS,
+    converged,
+    draw_shapes,
+    fmt,
+    new_figure,
+    no_data,
+    only,
+    panel_label,
+    styled,
+    values,
+)
+from .derived import collapse_spread, powerlaw_fit, x_derivatives
+
+PAPER_SPEED_EXPONENT = 1 / 4
+PAPER_POWER_EXPONENT = 5 / 12
+SLOPE_EXPONENT = -1 / 4  # d_x y ~ mu_t^(-1/4)
+FOURTH_EXPONENT = 3 / 4  # d_x^4 y ~ mu_t^(3/4)
+WIDTH_EXPONENT = -1 / 3  # boundary-layer width ~ mu_t^(-1/3)
+
+
+def _curves_vs_B(ax, cube: xr.Dataset, variable: str, series_dim: str, label: str, log_y: bool) -> None:
+    for k, value in enumerate(values(cube, series_dim)):
+        part = cube.sel({series_dim: value})
+        B = values(part, "B")
+        v = part[variable].values.astype(float).copy()
+        v[~converged(part).values] = np.nan
+        order = np.argsort(B)
+        ax.plot(
+            B[order],
+            v[order],
+            "-",
+            marker=".",
+            markersize=3,
+            color=f"C{k % 8}",
+            label=label.format(fmt(value)),
+        )
+    ax.set_xscale("log")
+    if log_y:
+        ax.set_yscale("log")
+    ax.set_xlabel(LABELS["B"])
+
+
+def _mu_f_text(cube: xr.Dataset) -> str:
+    mu_f = np.unique(np.asarray(cube["mu_f"].values, dtype=float)) if "mu_f" in cube else []
+    return rf"$\mu_f = {fmt(mu_f[0])}$" if len(mu_f) == 1 else ""
+
+
+@styled
+def plot_SwimBvsMut(cube: xr.Dataset) -> Figure:
+    """fig:SwimBvsMut: (a) speed -u vs B and (b) mean input power P vs B, one curve per mu_t."""
+    cube = only(cube, keep=("B", "mu_t"))
+    fig, axes = new_figure(1, 2, (7.2, 3.2))
+    _curves_vs_B(axes[0, 0], cube, "speed", "mu_t", r"$\mu_t = {}$", log_y=False)
+    axes[0, 0].axhline(0, color="0.7", linewidth=0.5)
+    axes[0, 0].set_ylabel(LABELS["speed"])
+    _curves_vs_B(axes[0, 1], cube, "mean_power", "mu_t", r"$\mu_t = {}$", log_y=True)
+    axes[0, 1].set_ylabel(LABELS["power"])
+    axes[0, 1].legend(loc="best", ncol=2)
+    A = float(cube["A"].values)
+    panel_label(axes[0, 0], 0, rf"$A = {fmt(A)}$, {_mu_f_text(cube)}")
+    panel_label(axes[0, 1], 1)
+    return fig
+
+
+@styled
+def plot_SwimBvsA(cube: xr.Dataset, mu_t_values: tuple[float, float] = (1.0, 100.0)) -> Figure:
+    """fig:SwimBvsA: speed -u and power P vs B for each A at two mu_t: (a), (b) at the first, (c), (d) at
+    the second."""
+    cube = only(cube, keep=("A", "B", "mu_t"))
+    fig, axes = new_figure(2, 2, (7.2, 6.0))
+    for row, mu_t in enumerate(mu_t_values):
+        part = cube.sel(mu_t=mu_t, method="nearest")
+        actual = float(part["mu_t"].values)
+        _curves_vs_B(axes[row, 0], part, "speed", "A", r"$A = {}$", log_y=False)
+        axes[row, 0].axhline(0, color="0.7", linewidth=0.5)
+        axes[row, 0].set_ylabel(LABELS["speed"])
+        _curves_vs_B(axes[row, 1], part, "mean_power", "A", r"$A = {}$", log_y=True)
+        axes[row, 1].set_ylabel(LABELS["power"])
+        panel_label(axes[row, 0], 2 * row, rf"$\mu_t = {fmt(actual)}$, {_mu_f_text(part)}")
+        panel_label(axes[row, 1], 2 * row + 1, rf"$\mu_t = {fmt(actual)}$")
+    axes[0, 1].legend(loc="best", ncol=2)
+    return fig
+
+
+def _swim_panel(ax, cube: xr.Dataset, B_values, gap: float = 0.45) -> None:
+    """Snapshots over one period and the leading-edge path for several B, stacked vertically, with a
+    copy re-centred on the leading edge to the right."""
+    ok = converged(cube)
+    for k, b in enumerate(B_values):
+        point = cube.sel(B=b, method="nearest")
+        dy = -gap * k
+        if not bool(ok.sel(B=b, method="nearest")):
+            ax.text(0.5, dy, f"B = {fmt(b)}: failed", ha="center", color="0.5")
+            continue
+        sx, sy = point["shape_x"].values, point["shape_y"].values
+        left = float(np.min(sx))
+        draw_shapes(ax, sx - left, sy, dy=dy, leading_edge=True, recentre=float(np.max(sx) - left) + 0.3)
+        ax.text(-0.05, dy, rf"$B = {fmt(float(point['B'].values))}$", ha="right", va="center", fontsize=7)
+    ax.set_xlabel(LABELS["x"] + r" (left: as moved, right: re-centred)")
+    ax.set_ylabel(LABELS["y"])
+
+
+@styled
+def plot_SwimMode(
+    cube: xr.Dataset,
+    mu_t_values=(1.0, 10.0, 100.0),
+    B_values=(0.5, 2.5, 10.0),
+    contour_point: tuple[float, float] = (10.0, 100.0),
+) -> Figure:
+    """fig:SwimMode: (a)-(c) one period of snapshots and the leading-edge path (red) for each B, one panel
+    per mu_t; (d) contours of y(x - X0, t) over one period at (B, mu_t) = ``contour_point``."""
+    cube = only(cube, keep=("B", "mu_t"))
+    fig, axes = new_figure(2, 2, (7.6, 6.4))
+    for k, mu_t in enumerate(mu_t_values):
+        ax = axes.flat[k]
+        part = cube.sel(mu_t=mu_t, method="nearest")
+        _swim_panel(ax, part, B_values)
+        panel_label(ax, k, rf"$\mu_t = {fmt(float(part['mu_t'].values))}$")
+    ax = axes[1, 1]
+    point = cube.sel(B=contour_point[0], mu_t=contour_point[1], method="nearest")
+    if not bool(converged(point)):
+        no_data(ax, "failed")
+    else:
+        sx, sy = point["shape_x"].values, point["shape_y"].values
+        phase = np.asarray(point["phase"].values, dtype=float)
+        X = sx - sx[:, :1]
+        T = np.broadcast_to(phase[:, None], X.shape)
+        contours = ax.contour(X, T, sy, levels=15, linewidths=0.7, cmap="coolwarm")
+        fig.colorbar(contours, ax=ax, label=LABELS["y"])
+    ax.set_xlabel(r"$x - X_0(t)$")
+    ax.set_ylabel(r"$t$ (phase in the period)")
+    panel_label(ax, 3, rf"$y(x,t)$, $B = {fmt(contour_point[0])}$, $\mu_t = {fmt(contour_point[1])}$")
+    return fig
+
+
+@styled
+def plot_SwimModeA(cube: xr.Dataset, B_values=(1.8, 2.5)) -> Figure:
+    """fig:SwimModeA: one period of snapshots and the leading-edge path at the reverse-motion B and the
+    resonant B; the speed -u of each point is printed (negative = rightward)."""
+    cube = only(cube, keep=("B",))
+    fig, axes = new_figure(1, 2, (7.2, 3.0))
+    ok = converged(cube)
+    for k, b in enumerate(B_values):
+        ax = axes[0, k]
+        point = cube.sel(B=b, method="nearest")
+        ax.set_xlabel(LABELS["x"])
+        ax.set_ylabel(LABELS["y"])
+        if not bool(ok.sel(B=b, method="nearest")):
+            no_data(ax, "failed")
+            panel_label(ax, k)
+            continue
+        draw_shapes(ax, point["shape_x"].values, point["shape_y"].values, leading_edge=True)
+        speed = float(point["speed"].values)
+        panel_label(ax, k, rf"$B = {fmt(float(point['B'].values))}$, $-\bar u = {speed:.3g}$")
+    A = float(cube["A"].values)
+    mu_t = float(cube["mu_t"].values)
+    fig.suptitle(rf"$A = {fmt(A)}$, $\mu_t = {fmt(mu_t)}$, {_mu_f_text(cube)}; red: leading edge", fontsize=9)
+    return fig
+
+
+def scaling_fits(cube: xr.Dataset, mu_t_min: float = 10.0) -> dict:
+    """Power-law fits -u ~ mu_t^a and P ~ mu_t^b for each B over mu_t >= mu_t_min (converged points with
+    -u > 0): {B: {"speed": fit, "power": fit}} with fits from :func:`derived.powerlaw_fit`."""
+    cube = only(cube, keep=("B", "mu_t"))
+    out = {}
+    for b in values(cube, "B"):
+        part = cube.sel(B=b)
+        mu_t = values(part, "mu_t")
+        ok = converged(part).values & (mu_t >= mu_t_min)
+        out[float(b)] = {
+            "speed": powerlaw_fit(mu_t[ok], part["speed"].values[ok]),
+            "power": powerlaw_fit(mu_t[ok], part["mean_power"].values[ok]),
+        }
+    return out
+
+
+@styled
+def plot_mutscaling(cube: xr.Dataset, mu_t_min: float = 10.0) -> Figure:
+    """fig:mutscaling: (a) log10(-u) and (b) log10(P) vs log10 mu_t for each B, with the paper's
+    mu_t^(1/4) and mu_t^(5/12) laws dashed and the exponents fitted over mu_t >= mu_t_min in the legend."""
+    cube = only(cube, keep=("B", "mu_t"))
+    fits = scaling_fits(cube, mu_t_min)
+    fig, axes = new_figure(1, 2, (7.2, 3.3))
+    mu_t = values(cube, "mu_t")
+    for col, (variable, key, paper, ylabel) in enumerate(
+        (
+            ("speed", "speed", PAPER_SPEED_EXPONENT, r"$\log_{10}(-\bar u)$"),
+            ("mean_power", "power", PAPER_POWER_EXPONENT, r"$\log_{10}\bar P$"),
+        )
+    ):
+        ax = axes[0, col]
+        top = []
+        for k, b in enumerate(values(cube, "B")):
+            part = cube.sel(B=b)
+            v = part[variable].values.astype(float)
+            ok = converged(part).values & (v > 0)
+            exponent = fits[float(b)][key]["exponent"]
+            ax.plot(
+                np.log10(mu_t[ok]),
+                np.log10(v[ok]),
+                "-o",
+                markersize=3,
+                color=f"C{k}",
+                label=rf"$B = {fmt(b)}$: slope {exponent:.3f}",
+            )
+            if ok.any():
+                top.append(np.log10(v[ok]).max())
+        if top and mu_t.size > 1:
+            lx = np.log10(np.array([max(mu_t.min(), mu_t_min), mu_t.max()]))
+            ax.plot(
+                lx,
+                max(top) + 0.15 + paper * (lx - lx[-1]),
+                "--",
+                color="0.3",
+                label=rf"paper: slope {paper:.3g}",
+            )
+        ax.axvline(np.log10(mu_t_min), color="0.85", linewidth=0.6, zorder=0)
+        ax.set_xlabel(r"$\log_{10}\mu_t$")
+        ax.set_ylabel(ylabel)
+        ax.legend(loc="upper left", fontsize=6)
+        panel_label(ax, col)
+    A = float(cube["A"].values)
+    fig.suptitle(
+        rf"$A = {fmt(A)}$, {_mu_f_text(cube)}; slopes fitted for $\mu_t \geq {fmt(mu_t_min)}$", fontsize=9
+    )
+    return fig
+
+
+def boundary_layer_curves(cube: xr.Dataset, phase_index: int = 0) -> list[dict]:
+    """For each mu_t: x - X0, d_x y and d_x^4 y along the body at one phase of the stored period
+    (default the first, t = integer), restricted to the part where x increases along s."""
+    cube = only(cube, keep=("mu_t",))
+    curves = []
+    ok = converged(cube)
+    for mu_t in values(cube, "mu_t"):
+        if not bool(ok.sel(mu_t=mu_t)):
+            continue
+        point = cube.sel(mu_t=mu_t)
+        sx = np.asarray(point["shape_x"].isel(phase=phase_index).values, dtype=float)
+        sy = np.asarray(point["shape_y"].isel(phase=phase_index).values, dtype=float)
+        x = sx - sx[0]
+        increasing = np.flatnonzero(np.diff(x) <= 0)
+        end = increasing[0] + 1 if increasing.size else x.size
+        if end < 6:
+            continue
+        d = x_derivatives(x[:end], sy[:end], orders=(1, 4))
+        curves.append(dict(mu_t=float(mu_t), x=x[:end], dydx=d[1], d4y=d[4]))
+    return curves
+
+
+def boundary_layer_fits(curves: list[dict], xi_max: float = 2.0, interior: float = 0.25) -> dict:
+    """Numbers for the boundary-layer claims: exponents of rms d_x y and of |d_x^4 y| near x = 0 against
+    mu_t, and the collapse spread of the rescaled curves on xi = x mu_t^(1/3) in [0, xi_max] against the
+    spread of the raw curves on the same x range (smaller is better collapse)."""
+    mu_t = np.array([c["mu_t"] for c in curves])
+    slope_rms = np.array([np.sqrt(np.mean(c["dydx"] ** 2)) for c in curves])
+    fourth = []
+    for c in curves:
+        near = c["x"] <= interior * max(c["x"].max(), 1e-12)
+        fourth.append(np.max(np.abs(c["d4y"][near])) if near.any() else np.nan)
+    xi_top = min([xi_max] + [c["x"].max() * c["mu_t"] ** (1 / 3) for c in curves]) if curves else xi_max
+    scaled_1 = [(c["x"] * c["mu_t"] ** (1 / 3), c["dydx"] * c["mu_t"] ** 0.25) for c in curves]
+    scaled_4 = [(c["x"] * c["mu_t"] ** (1 / 3), c["d4y"] * c["mu_t"] ** -0.75) for c in curves]
+    # the raw curves over the physical x range the scaled window covers at the smallest mu_t
+    x_top = min([1.0] + [c["x"].max() for c in curves]) if curves else 1.0
+    if curves:
+        x_top = min(x_top, xi_top / mu_t.min() ** (1 / 3))
+    raw_1 = [(c["x"], c["dydx"]) for c in curves]
+    return {
+        "slope_exponent": powerlaw_fit(mu_t, slope_rms),
+        "fourth_exponent": powerlaw_fit(mu_t, np.array(fourth)),
+        "collapse_slope_scaled": collapse_spread(scaled_1, xi_top),
+        "collapse_fourth_scaled": collapse_spread(scaled_4, xi_top),
+        "collapse_slope_raw": collapse_spread(raw_1, x_top),
+        "xi_max": float(xi_top),
+    }
+
+
+@styled
+def plot_boundarylayer(cube: xr.Dataset, phase_index: int = 0, xi_max: float = 6.0) -> Figure:
+    """fig:boundarylayer: (a) d_x y vs x; (b) d_x y mu_t^(1/4) vs x mu_t^(1/3); (c) d_x^4 y mu_t^(-3/4)
+    vs x mu_t^(1/3), one curve per mu_t, at one phase of the period."""
+    curves = boundary_layer_curves(cube, phase_index)
+    fig, axes = new_figure(1, 3, (8.4, 3.0))
+    for k, c in enumerate(curves):
+        color = f"C{k % 8}"
+        xi = c["x"] * c["mu_t"] ** (1 / 3)
+        label = rf"$\mu_t = {fmt(c['mu_t'])}$"
+        axes[0, 0].plot(c["x"], c["dydx"], color=color, label=label)
+        keep = xi <= xi_max
+        axes[0, 1].plot(xi[keep], c["dydx"][keep] * c["mu_t"] ** 0.25, color=color)
+        axes[0, 2].plot(xi[keep], c["d4y"][keep] * c["mu_t"] ** -0.75, color=color)
+    if not curves:
+        for ax in axes.flat:
+            no_data(ax)
+    axes[0, 0].set_xlabel(r"$x$")
+    axes[0, 0].set_ylabel(r"$\partial_x y$")
+    axes[0, 1].set_xlabel(r"$x\mu_t^{1/3}$")
+    axes[0, 1].set_ylabel(r"$\partial_x y\,\mu_t^{1/4}$")
+    axes[0, 2].set_xlabel(r"$x\mu_t^{1/3}$")
+    axes[0, 2].set_ylabel(r"$\partial_x^4 y\,\mu_t^{-3/4}$")
+    axes[0, 0].legend(loc="best")
+    for k, ax in enumerate(axes.flat):
+        panel_label(ax, k)
+    cube1 = only(cube, keep=("mu_t",))
+    fig.suptitle(
+        rf"$B = {fmt(float(cube1['B'].values))}$, $A = {fmt(float(cube1['A'].values))}$, "
+        rf"{_mu_f_text(cube1)}, snapshot at phase index {phase_index}",
+        fontsize=9,
+    )
+    return fig

@@ -1,0 +1,131 @@
+"""Figures of Appendix B (fig:lincomp, fig:lmcompA): trajectories against the linear cantilever solution."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import xarray as xr
+from matplotlib.figure import Figure
+
+from foilsweep import linear
+
+from ._common import LABELS, converged, fmt, new_figure, panel_label, styled
+from .derived import amplitude_spectrum
+
+
+def linear_solution(A: float, B: float, initial: str = "paper") -> linear.LinearCantilever:
+    """The Appendix B solution for heave amplitude A, rigidity B and initial state "paper" or "periodic"."""
+    if initial == "paper":
+        y0, y_t0 = linear.paper_initial_state(A)
+    elif initial == "periodic":
+        y0, y_t0 = linear.periodic_initial_state(A, B)
+    else:
+        raise ValueError(f"initial must be 'paper' or 'periodic' for a linear comparison, got {initial!r}")
+    return linear.LinearCantilever(A, B, y0, y_t0)
+
+
+def tip_series(source: xr.Dataset) -> list[dict]:
+    """Free-end y(t) runs from a trajectory (``y(t, s)``, attributes A, B, initial) or from a cube with
+    ``tip_y`` (one run per grid point; t = periods - window + sample). Each run: dict(t, y, A, B, mu,
+    initial)."""
+    if "tip_y" not in source:
+        t = np.asarray(source["t"].values, dtype=float)
+        y = np.asarray(source["y"].isel(s=-1).values, dtype=float)
+        attrs = source.attrs
+        return [
+            dict(
+                t=t,
+                y=y,
+                A=float(attrs["A"]),
+                B=float(attrs["B"]),
+                mu=float(attrs.get("mu_t", 0.0)),
+                initial=attrs.get("initial", "paper"),
+            )
+        ]
+    offset = float(source.attrs.get("periods", 0)) - float(source.attrs.get("window", 0))
+    t = offset + np.asarray(source["sample"].values, dtype=float)
+    runs = []
+    stacked = source["tip_y"].stack(point=[d for d in source["tip_y"].dims if d != "sample"])
+    ok = converged(source).stack(point=list(stacked.indexes["point"].names))
+    for k in range(stacked.sizes["point"]):
+        if not bool(ok.isel(point=k)):
+            continue
+        one = stacked.isel(point=k)
+        y = np.asarray(one.values, dtype=float)
+        keep = np.isfinite(y)
+        runs.append(
+            dict(
+                t=t[keep],
+                y=y[keep],
+                A=float(one["A"].values),
+                B=float(one["B"].values),
+                mu=float(one["mu_t"].values),
+                initial=source.attrs.get("initial", "paper"),
+            )
+        )
+    return runs
+
+
+@styled
+def plot_lincomp(source: xr.Dataset, f_max: float = 4.0) -> Figure:
+    """fig:lincomp: (a) free-end y(t), simulation solid, linear solution dashed; (b) their spectra |f^|.
+
+    ``source`` is a trajectory or a one-point cube with ``tip_y`` (see :func:`tip_series`)."""
+    runs = tip_series(source)
+    if len(runs) != 1:
+        raise ValueError(f"fig:lincomp compares one run, got {len(runs)}")
+    run = runs[0]
+    t, y, A, B, mu = run["t"], run["y"], run["A"], run["B"], run["mu"]
+    y_lin = linear_solution(A, B, run["initial"]).tip(t)
+    fig, axes = new_figure(1, 2, (7.2, 3.0))
+    ax = axes[0, 0]
+    ax.plot(t, y, "-", color="k", label="simulation")
+    ax.plot(t, y_lin, "--", color="C1", label="linear (Appendix B)")
+    ax.set_xlabel(LABELS["t"])
+    ax.set_ylabel(r"$y(1, t)$")
+    ax.legend(loc="upper right")
+    panel_label(ax, 0, rf"$A = {fmt(A)}$, $B = {fmt(B)}$, $\mu = {fmt(mu)}$")
+    ax = axes[0, 1]
+    for series, style, label in ((y, "-", "simulation"), (y_lin, "--", "linear")):
+        f, amp = amplitude_spectrum(t, series)
+        keep = f <= f_max
+        ax.plot(f[keep], amp[keep], style, color="k" if style == "-" else "C1", label=label)
+    for w in linear.omega(3):
+        fn = np.sqrt(B) * w**2 / (2 * np.pi)
+        if fn <= f_max:
+            ax.axvline(fn, color="0.8", linewidth=0.6, zorder=0)
+    ax.set_xlabel(LABELS["frequency"])
+    ax.set_ylabel(LABELS["spectrum"])
+    ax.legend(loc="upper right")
+    panel_label(ax, 1, "grey: natural frequencies")
+    return fig
+
+
+@styled
+def plot_lmcompA(sources: xr.Dataset | Sequence[xr.Dataset], f_max: float = 4.0) -> Figure:
+    """fig:lmcompA: free-end spectrum |f^| for several A from the linearly periodic initial state,
+    simulation solid and linear solution dashed. ``sources``: a cube over A, or trajectories."""
+    if isinstance(sources, xr.Dataset):
+        sources = [sources]
+    runs = sorted([r for s in sources for r in tip_series(s)], key=lambda r: r["A"])
+    fig, axes = new_figure(1, 1, (4.6, 3.4))
+    ax = axes[0, 0]
+    for k, run in enumerate(runs):
+        t, y, A = run["t"], run["y"], run["A"]
+        y_lin = linear_solution(A, run["B"], run["initial"]).tip(t)
+        for series, style in ((y, "-"), (y_lin, "--")):
+            f, amp = amplitude_spectrum(t, series)
+            keep = (f <= f_max) & (f > 0)
+            ax.plot(
+                f[keep], amp[keep], style, color=f"C{k}", label=rf"$A = {fmt(A)}$" if style == "-" else None
+            )
+    B = runs[0]["B"] if runs else 1.0
+    f1 = np.sqrt(B) * linear.omega(1)[0] ** 2 / (2 * np.pi)
+    ax.axvline(f1, color="0.8", linewidth=0.6, zorder=0)
+    ax.set_yscale("log")
+    ax.set_xlabel(LABELS["frequency"])
+    ax.set_ylabel(LABELS["spectrum"])
+    ax.legend(loc="upper right", title="solid: simulation\ndashed: linear")
+    panel_label(ax, 0, rf"$B = {fmt(B)}$, $\mu = 0$; grey: first natural frequency")
+    return fig

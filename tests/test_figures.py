@@ -1,0 +1,348 @@
+"""Tests of foilsweep.figures on small synthetic cubes shaped like the sweep's (no solver needed)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import xarray as xr
+from matplotlib.figure import Figure
+
+from foilsweep import figures
+from foilsweep.figures import derived
+from foilsweep.figures._common import PERIODIAG_STATES, PERIODIAGA_STATES, converged, state_label, state_style
+
+# A cycle of states covering every marker of both captions, a fallback period and non-periodic.
+STATES = [
+    (1, True),
+    (1, False),
+    (3, True),
+    (5, False),
+    (6, True),
+    (9, True),
+    (10, False),
+    (13, False),
+    (7, True),
+    (15, True),
+    (17, True),
+    (0, False),
+    (4, True),
+    (3, False),
+]
+
+
+def make_cube(
+    A,
+    B,
+    mu_t,
+    mu_f="same",
+    base="fixed",
+    branch=False,
+    n=16,
+    phases=8,
+    window=6,
+    per_period=10,
+    f_max=4.0,
+    failed=(),
+    initial="rest",
+    periods=12,
+    seed=0,
+) -> xr.Dataset:
+    """A cube with the sweep's dims and per-point variables, filled with plausible synthetic values."""
+    rng = np.random.default_rng(seed)
+    axes = {
+        "A": np.atleast_1d(np.asarray(A, float)),
+        "B": np.atleast_1d(np.asarray(B, float)),
+        "mu_t": np.atleast_1d(np.asarray(mu_t, float)),
+    }
+    if mu_f != "same":
+        axes["mu_f"] = np.atleast_1d(np.asarray(mu_f, float))
+    dims = list(axes)
+    coords = dict(axes)
+    if branch:
+        dims.append("branch")
+        coords["branch"] = ["forward", "backward"]
+    shape = tuple(len(coords[d]) for d in dims)
+    grid = np.meshgrid(
+        *[np.asarray(coords[d]) if d != "branch" else np.arange(2) for d in dims], indexing="ij"
+    )
+    P = dict(zip(dims, grid, strict=True))
+    a, b, mt = P["A"], P["B"], P["mu_t"]
+    npts = int(np.prod(shape))
+    period = np.array([STATES[k % len(STATES)][0] for k in range(npts)], dtype="int16").reshape(shape)
+    symmetric = np.array([STATES[k % len(STATES)][1] for k in range(npts)]).reshape(shape)
+    status = np.ones(shape, dtype="int8")
+    for index in failed:
+        status[index] = 2
+    resonance = 1 / (np.abs(np.log(b / 3.2)) + 0.2) + 0.5 / (np.abs(np.log(b / 0.08)) + 0.3)
+    amplitude = a * resonance / (1 + mt)
+    if branch:
+        amplitude = amplitude * (1 + 0.3 * P["branch"])
+    speed = 0.1 * mt**0.25 * a / 0.1 * (1 - np.exp(-b))
+    power = mt ** (5 / 12) * (1 + 0.1 * np.log1p(b))
+    wp = np.arange(1, window + 1)
+    positive = amplitude[..., None] * (1 + 0.05 * rng.standard_normal(shape + (window,)))
+    frequency = np.arange(int(f_max * window) + 1) / window
+    spectrum = amplitude[..., None] * np.exp(-((frequency - 1.0) ** 2) / 0.02) + 1e-4
+    s = np.arange(n + 1) / n
+    ph = np.arange(phases) / phases
+    wave = np.sin(2 * np.pi * (ph[:, None] - 0.5 * s[None, :]))
+    shape_y = (a[..., None, None] * wave) * (1 + s[None, :] ** 2)
+    shape_x = np.broadcast_to(s, shape + (phases, n + 1)).copy()
+    if base == "free":
+        shape_x = shape_x - 0.05 * ph[:, None]
+    sample = (np.arange(window * per_period) + 1) / per_period
+    tip_y = amplitude[..., None] * np.sin(2 * np.pi * sample)
+    tip_y_t = 2 * np.pi * amplitude[..., None] * np.cos(2 * np.pi * sample)
+    data = {
+        "status": (
+            dims,
+            status,
+            {
+                "long_name": "point status",
+                "units": "1",
+                "flag_values": [0, 1, 2],
+                "flag_meanings": "pending converged failed",
+            },
+        ),
+        "amplitude": (dims, amplitude),
+        "amplitude_positive": (dims + ["window_period"], positive),
+        "amplitude_negative": (dims + ["window_period"], -positive),
+        "period": (dims, period),
+        "symmetric": (dims, symmetric),
+        "speed": (dims, speed if base == "free" else np.full(shape, np.nan)),
+        "speed_drift": (dims, np.zeros(shape)),
+        "mean_power": (dims, power),
+        "power_drift": (dims, np.zeros(shape)),
+        "spectrum": (dims + ["frequency"], spectrum),
+        "shape_x": (dims + ["phase", "s"], shape_x),
+        "shape_y": (dims + ["phase", "s"], shape_y),
+        "tip_y": (dims + ["sample"], tip_y),
+        "tip_y_t": (dims + ["sample"], tip_y_t),
+    }
+    coords.update(window_period=wp, frequency=frequency, phase=ph, s=s, sample=sample)
+    cube = xr.Dataset(data, coords=coords)
+    if mu_f == "same":
+        cube = cube.assign_coords(mu_f=("mu_t", axes["mu_t"]))
+    cube.attrs.update(base=base, periods=periods, window=window, initial=initial)
+    return cube
+
+
+B_LOG = np.geomspace(0.01, 10, 14)
+
+
+def cubes_for(label: str) -> dict:
+    """Keyword arguments of each figure function, as the workflow passes them."""
+    c = make_cube
+    return {
+        "lincomp": lambda: dict(source=c(0.01, 1.0, 0.0, initial="paper", periods=6, window=6)),
+        "lmcompA": lambda: dict(sources=c([0.01, 0.05, 0.1], 1.0, 0.0, initial="periodic", periods=6)),
+        "periodiag": lambda: dict(
+            cube=c(0.3, [0.2, 0.3, 0.5, 1.0], [0.1, 0.5, 1, 3, 10], failed=[(0, 0, 1)])
+        ),
+        "FreqMu1A0.3": lambda: dict(cube=c(0.3, np.linspace(0.2, 0.6, 9), 1.0)),
+        "periodorbit": lambda: dict(
+            cube=c(0.3, [0.6, 0.5, 0.48, 0.45, 0.4, 0.35, 0.33, 0.31, 0.3, 0.2], 1.0)
+        ),
+        "periodiagA": lambda: dict(cube=c([0.1, 0.2, 0.3, 0.5], 0.5, [0.1, 0.5, 2, 5, 20])),
+        "resonancemu": lambda: dict(
+            cube=c(0.05, B_LOG, [0.1, 0.5, 1.0]), modes_cube=c(0.05, [6, 1, 0.09, 0.02], 0.1)
+        ),
+        "resonanceA": lambda: dict(
+            cube=c([0.03, 0.1, 0.3], B_LOG, 0.1, branch=True),
+            zoom_cube=c([0.3, 0.5], np.linspace(2.6, 3.6, 6), 0.1, branch=True),
+        ),
+        "SwimBvsMut": lambda: dict(cube=c(0.1, B_LOG * 10, [0.3, 1, 10, 100], mu_f=[0.01], base="free")),
+        "SwimMode": lambda: dict(cube=c(0.1, [0.5, 2.5, 10], [1, 10, 100], mu_f=[0.01], base="free")),
+        "mutscaling": lambda: dict(
+            cube=c(0.1, [1, 5, 10, 100], [1, 3, 10, 30, 100, 300], mu_f=[0.01], base="free")
+        ),
+        "boundarylayer": lambda: dict(cube=c(0.1, 10.0, [10, 30, 100, 300], mu_f=[0.01], base="free", n=32)),
+        "SwimBvsA": lambda: dict(cube=c([0.03, 0.1, 0.3], B_LOG * 10, [1, 100], mu_f=[0.01], base="free")),
+        "SwimModeA": lambda: dict(cube=c(0.3, [1.8, 2.5], 1.0, mu_f=[0.01], base="free")),
+    }[label]()
+
+
+PANELS = {
+    "lincomp": 2,
+    "lmcompA": 1,
+    "periodiag": 2,
+    "FreqMu1A0.3": 2,
+    "periodorbit": 20,
+    "periodiagA": 2,
+    "resonancemu": 5,
+    "resonanceA": 4,
+    "SwimBvsMut": 2,
+    "SwimMode": 4,
+    "mutscaling": 2,
+    "boundarylayer": 3,
+    "SwimBvsA": 4,
+    "SwimModeA": 2,
+}
+
+
+def panels(fig: Figure) -> list:
+    """The panel axes: those carrying a paper-style "(a)" tag (colourbars have none)."""
+    return [ax for ax in fig.axes if ax.get_title(loc="left").startswith("(")]
+
+
+def test_every_figure_of_the_paper_has_a_function():
+    assert set(figures.FIGURES) == set(PANELS)
+
+
+@pytest.mark.parametrize("label", sorted(PANELS))
+def test_figure_panels_and_labels(label, tmp_path):
+    fig = figures.FIGURES[label](**cubes_for(label))
+    assert isinstance(fig, Figure)
+    axes = panels(fig)
+    assert len(axes) == PANELS[label]
+    tags = [ax.get_title(loc="left").split()[0] for ax in axes]
+    assert len(set(tags)) == len(tags), tags
+    for ax in axes:
+        if ax.has_data():
+            assert ax.get_xlabel(), (label, ax.get_title(loc="left"))
+            assert ax.get_ylabel(), (label, ax.get_title(loc="left"))
+    written = figures.save(fig, str(tmp_path / label))
+    for path in written:
+        assert (tmp_path / path).stat().st_size > 1000
+
+
+def _legend_texts(fig: Figure) -> list[str]:
+    return [t.get_text() for legend in fig.legends for t in legend.get_texts()]
+
+
+@pytest.mark.parametrize(
+    "label, states", [("periodiag", PERIODIAG_STATES), ("periodiagA", PERIODIAGA_STATES)]
+)
+def test_periodicity_diagram_has_the_caption_legend(label, states):
+    fig = figures.FIGURES[label](**cubes_for(label))
+    texts = _legend_texts(fig)
+    for state in states:
+        assert state_label(*state) in texts
+    assert "failed" in texts if label == "periodiag" else True
+    # states present beyond the caption (the fallback period 4) are added, not dropped
+    assert "sym P4" in texts
+
+
+def test_periodicity_diagram_draws_every_point_once():
+    cube = cubes_for("periodiag")["cube"]
+    fig = figures.plot_periodiag(cube)
+    drawn = sum(len(line.get_xdata()) for ax in panels(fig) for line in ax.get_lines())
+    assert drawn == cube.sizes["B"] * cube.sizes["mu_t"]
+
+
+def test_every_state_gets_a_distinct_marker():
+    seen = set()
+    for period in range(0, 21):
+        for symmetric in (True, False):
+            style = state_style(period, symmetric)
+            key = (str(style["marker"]), style["markeredgecolor"], style["markerfacecolor"])
+            if period == 0:
+                assert style["label"] == "non-periodic"
+                continue
+            assert key not in seen, (period, symmetric)
+            seen.add(key)
+
+
+def test_paper_markers_follow_the_captions():
+    assert state_style(1, True)["marker"] == "+"
+    assert state_style(1, False)["marker"] == ">"
+    assert state_style(13, False)["marker"] == "D"
+    assert state_style(0, None)["marker"] == "o" and state_style(0, None)["markerfacecolor"] == "none"
+    assert state_style(17, True)["markerfacecolor"] != "none"  # the caption's filled bullet
+    mirrored = state_style(3, False)
+    assert mirrored["marker"] == "x" and mirrored["color"] != state_style(3, True)["color"]
+    assert "4" in state_style(4, True)["marker"]  # fallback: the period number as the glyph
+
+
+def test_converged_reads_the_flag_encoding():
+    cube = make_cube(0.1, [1.0, 2.0], 1.0, failed=[(0, 1, 0)])
+    assert converged(cube).values.tolist() == [[[True], [False]]]
+
+
+def test_figure_refuses_a_cube_with_an_unexpected_axis():
+    cube = make_cube([0.1, 0.3], [1.0, 2.0], 1.0)
+    with pytest.raises(ValueError, match="A"):
+        figures.plot_FreqMu1A03(cube)
+
+
+def test_resonanceA_snapshots_pick_lower_and_upper_branch():
+    kwargs = cubes_for("resonanceA")
+    fig = figures.plot_resonanceA(**kwargs)
+    titles = [ax.get_title(loc="left") for ax in panels(fig)]
+    assert "lower branch (forward)" in titles[2] and "upper branch (backward)" in titles[3]
+
+
+def test_lincomp_matches_a_linear_cube():
+    # a cube whose tip is the linear solution itself: the two curves of panel (a) coincide
+    cube = make_cube(0.01, 1.0, 0.0, initial="paper", periods=6, window=6, per_period=20)
+    run = figures.tip_series(cube)[0]
+    exact = figures.linear_solution(0.01, 1.0, "paper").tip(run["t"])
+    cube["tip_y"].values[...] = exact.reshape(cube["tip_y"].shape)
+    fig = figures.plot_lincomp(cube)
+    lines = panels(fig)[0].get_lines()
+    np.testing.assert_allclose(lines[0].get_ydata(), lines[1].get_ydata(), atol=1e-12)
+
+
+# --- the shared reductions -------------------------------------------------------------------------------
+
+
+def test_amplitude_spectrum_of_a_sine():
+    t = np.arange(400) / 40
+    f, amp = derived.amplitude_spectrum(t, 0.3 * np.sin(2 * np.pi * 2.0 * t) + 1.0)
+    assert f[np.argmax(amp)] == pytest.approx(2.0)
+    assert amp.max() == pytest.approx(0.3, rel=1e-6)
+
+
+def test_powerlaw_fit_recovers_exponent_and_covers_it():
+    rng = np.random.default_rng(1)
+    x = np.geomspace(1, 1000, 12)
+    y = 2.0 * x**0.25 * np.exp(0.02 * rng.standard_normal(x.size))
+    fit = derived.powerlaw_fit(x, y)
+    assert fit["exponent"] == pytest.approx(0.25, abs=0.02)
+    assert fit["interval"][0] < 0.25 < fit["interval"][1]
+    assert fit["points"] == 12
+    assert np.isnan(derived.powerlaw_fit([1.0], [1.0])["exponent"])
+
+
+def test_log_peaks_refines_between_grid_points():
+    B = np.geomspace(0.5, 20, 15)
+    amp = 1 / (np.log(B / 3.19) ** 2 + 0.05)
+    peaks = derived.log_peaks(B, amp)
+    assert len(peaks) == 1 and not peaks[0]["edge"]
+    assert peaks[0]["B"] == pytest.approx(3.19, rel=0.05)
+    edge = derived.log_peaks(B, B)
+    assert edge[0]["edge"] and edge[0]["B"] == pytest.approx(20)
+    assert derived.nearest_peak(peaks, 3.0)["B"] == peaks[0]["B"]
+    assert derived.nearest_peak(peaks, 0.08) is None
+
+
+def test_x_derivatives_of_a_polynomial():
+    s = np.linspace(0, 1, 129)
+    x = s - 0.05 * np.sin(np.pi * s) ** 2  # smoothly non-uniform, as x(s) along a bent foil
+    d = derived.x_derivatives(x, x**5, orders=(1, 4))
+    np.testing.assert_allclose(d[1][5:-5], 5 * x[5:-5] ** 4, atol=2e-3)
+    inner = slice(20, -20)
+    np.testing.assert_allclose(d[4][inner], 120 * x[inner], rtol=1e-2, atol=1e-2)
+    with pytest.raises(ValueError):
+        derived.x_derivatives(x[::-1], x)
+
+
+def test_collapse_spread():
+    xi = np.linspace(0, 3, 50)
+    same = [(xi, np.sin(xi)), (xi, np.sin(xi))]
+    assert derived.collapse_spread(same, 2.0) == pytest.approx(0.0, abs=1e-12)
+    apart = [(xi, np.sin(xi)), (xi, 2 * np.sin(xi))]
+    assert derived.collapse_spread(apart, 2.0) > 0.2
+
+
+def test_scaling_and_boundary_layer_fits_on_synthetic_laws():
+    cube = cubes_for("mutscaling")["cube"]
+    fits = figures.scaling_fits(cube, mu_t_min=10)
+    assert fits[10.0]["speed"]["exponent"] == pytest.approx(0.25, abs=1e-9)
+    assert fits[10.0]["power"]["exponent"] == pytest.approx(5 / 12, abs=1e-9)
+    curves = figures.boundary_layer_curves(cubes_for("boundarylayer")["cube"])
+    assert len(curves) == 4
+    numbers = figures.boundary_layer_fits(curves)
+    assert np.isfinite(numbers["collapse_slope_scaled"]) and np.isfinite(
+        numbers["slope_exponent"]["exponent"]
+    )
