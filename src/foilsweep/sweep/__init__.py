@@ -1,0 +1,35 @@
+"""Sweeps: a YAML config over (A, B, mu_t, mu_f) run point by point on dask into one resumable zarr cube.
+
+The public names: :func:`load_config`, :func:`validate_config`, :func:`expand_grid`, :func:`run_sweep`,
+:func:`plan_sweep` and :func:`open_cube` (also ``foilsweep.open_cube``). See docs/sweeps.md.
+"""
+
+from .config import (
+    ConfigError,
+    Grid,
+    Point,
+    expand_grid,
+    load_config,
+    normalize_config,
+    schema,
+    validate_config,
+)
+from .cube import describe_cube, open_cube
+from .run import FailedPointsError, SweepError, plan_sweep, run_sweep
+
+__all__ = [
+    "ConfigError",
+    "FailedPointsError",
+    "Grid",
+    "Point",
+    "SweepError",
+    "describe_cube",
+    "expand_grid",
+    "load_config",
+    "normalize_config",
+    "open_cube",
+    "plan_sweep",
+    "run_sweep",
+    "schema",
+    "validate_config",
+]

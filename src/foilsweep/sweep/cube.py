@@ -1,0 +1,368 @@
+"""The result cube: its variables and attributes, the zarr template, per-point region writes, open_cube."""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import os
+import shutil
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import dask.array as da
+import numpy as np
+import xarray as xr
+import zarr
+
+from .config import Grid, canonical_json, config_fingerprint
+
+__all__ = [
+    "CONVERGED",
+    "FAILED",
+    "PENDING",
+    "ZARR_FORMAT",
+    "CubeWriter",
+    "VariableSpec",
+    "cube_variables",
+    "open_cube",
+    "read_status",
+    "write_template",
+]
+
+ZARR_FORMAT = 3
+PENDING, CONVERGED, FAILED = 0, 1, 2
+STATUS_MEANINGS = "pending converged failed"
+REFERENCES = (
+    "X. Wang and S. Alben, Dynamics and locomotion of flexible foils in a frictional environment, "
+    "Proc. R. Soc. A (2018)"
+)
+
+
+@dataclass(frozen=True)
+class VariableSpec:
+    """One per-point variable of the cube: its own dims (beyond the swept ones), dtype and CF attributes."""
+
+    dims: tuple[str, ...]
+    dtype: str
+    long_name: str
+    units: str = "1"
+    extra: tuple = ()
+
+    @property
+    def attrs(self) -> dict:
+        return {"long_name": self.long_name, "units": self.units, **dict(self.extra)}
+
+
+def extra_coords(config: dict) -> dict[str, tuple[np.ndarray, dict]]:
+    """Coordinates of the per-point dims (window_period, frequency, phase, s, sample) for a config."""
+    window = config["window"]
+    numerics = config["numerics"]
+    per_period = numerics["steps_per_period"] // numerics["save_every"]
+    store = config["store"]
+    out = {
+        "window_period": (
+            np.arange(1, window + 1),
+            {"long_name": "period within the analysed window, counted from its start", "units": "1"},
+        ),
+    }
+    if store["spectrum"]:
+        # The analysed window is `window` periods long, so the spectrum's resolution is 1/window.
+        k = np.arange(int(np.floor(store["f_max"] * window + 1e-9)) + 1)
+        out["frequency"] = (k / window, {"long_name": "frequency in heave frequencies", "units": "1"})
+    if store["shapes"]:
+        phases = store["phases"]
+        out["phase"] = (
+            np.arange(phases) / phases,
+            {"long_name": "phase within the last simulated period", "units": "1"},
+        )
+        out["s"] = (np.arange(numerics["n"] + 1) / numerics["n"], {"long_name": "arclength", "units": "1"})
+    if store["tip"]:
+        samples = window * per_period
+        out["sample"] = (
+            (np.arange(samples) + 1) / per_period,
+            {"long_name": "time since the start of the analysed window", "units": "1"},
+        )
+    return out
+
+
+def cube_variables(config: dict) -> dict[str, VariableSpec]:
+    """The cube's per-point variables for a normalised config (the optional ones as ``store`` asks)."""
+    v = {
+        "status": VariableSpec(
+            (),
+            "int8",
+            "point status",
+            extra=(("flag_values", [PENDING, CONVERGED, FAILED]), ("flag_meanings", STATUS_MEANINGS)),
+        ),
+        "message": VariableSpec((), "object", "why the point failed (empty when it converged)"),
+        "amplitude": VariableSpec((), "float64", "vibration amplitude A_v of the free end over the window"),
+        "amplitude_positive": VariableSpec(
+            ("window_period",), "float64", "largest positive local maximum of the free-end y in each period"
+        ),
+        "amplitude_negative": VariableSpec(
+            ("window_period",),
+            "float64",
+            "largest negative local maximum (minimum) of the free-end y in each period",
+        ),
+        "period": VariableSpec(
+            (), "int16", "period of the long-time state in heave periods (0: not periodic)"
+        ),
+        "symmetric": VariableSpec((), "bool", "state invariant under y -> -y with a half-period shift"),
+        "periodicity_mismatch": VariableSpec(
+            (), "float64", "relative mismatch of the stroboscopic map at the detected period"
+        ),
+        "speed": VariableSpec((), "float64", "locomotion speed -u_bar (NaN for a fixed base)"),
+        "speed_drift": VariableSpec((), "float64", "drift of -u_bar per period over the window"),
+        "mean_power": VariableSpec((), "float64", "mean input power P_bar over the window"),
+        "power_drift": VariableSpec((), "float64", "drift of P_bar per period over the window"),
+        "regularised_steps": VariableSpec(
+            (), "int64", "time steps in which the friction regularisation acted"
+        ),
+        "iterations": VariableSpec((), "float64", "mean quasi-Newton iterations per saved step"),
+        "t_end": VariableSpec((), "float64", "final simulated time"),
+        "wall_time": VariableSpec((), "float64", "wall-clock time of the point", units="s"),
+    }
+    store = config["store"]
+    if store["spectrum"]:
+        v["spectrum"] = VariableSpec(("frequency",), "float64", "amplitude spectrum of the free-end y")
+    if store["shapes"]:
+        v["shape_x"] = VariableSpec(("phase", "s"), "float64", "x of the foil over the last period")
+        v["shape_y"] = VariableSpec(("phase", "s"), "float64", "y of the foil over the last period")
+    if store["tip"]:
+        v["tip_y"] = VariableSpec(("sample",), "float64", "free-end y over the window")
+        v["tip_y_t"] = VariableSpec(("sample",), "float64", "free-end vertical velocity y_t over the window")
+    return v
+
+
+def protocol_text(config: dict) -> str:
+    """One sentence saying how every point of the cube was obtained (start, run length, window)."""
+    start = {
+        "rest": "from rest",
+        "paper": "from the paper's Appendix B initial state",
+        "periodic": "from the linear periodic state",
+    }[config["initial"]]
+    cont = config.get("continuation")
+    if cont:
+        how = (
+            f"continuation along {cont['axis']} ({', '.join(cont['directions'])}): the first point of each "
+            f"branch {start}, every later point from its predecessor's final state; {config['periods']} "
+            "periods per point"
+        )
+    else:
+        how = f"each point {start}, {config['periods']} periods"
+    return f"{how}; analysed over the last {config['window']} periods"
+
+
+def _attrs(config: dict, fingerprint: str) -> dict:
+    from foilsweep import __version__
+
+    numerics = config["numerics"]
+    now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    attrs = {
+        "title": config["description"] or f"foilsweep sweep {config['name']}",
+        "source": f"foilsweep {__version__}",
+        "history": f"{now} created by foilsweep {__version__} sweep {config['name']}",
+        "references": REFERENCES,
+        "Conventions": "CF-1.10",
+        "foilsweep_version": __version__,
+        "sweep_name": config["name"],
+        "base": config["base"],
+        "initial": config["initial"],
+        "periods": config["periods"],
+        "window": config["window"],
+        "protocol": protocol_text(config),
+        "mu_f_same": int(config["grid"]["mu_f"] == "same"),
+        "continuation_axis": (config.get("continuation") or {}).get("axis", ""),
+        "numerics": json.dumps(numerics, sort_keys=True),
+        "config": canonical_json(config),
+        "config_yaml": config.get("_text", ""),
+        "config_fingerprint": fingerprint,
+    }
+    attrs.update({f"numerics_{k}": v for k, v in numerics.items()})
+    return attrs
+
+
+def write_template(path: str | Path, config: dict, grid: Grid) -> None:
+    """Write the empty cube (coordinates, attributes, unwritten chunk-1 arrays) atomically at ``path``.
+
+    The template goes to a sibling temporary directory first and is renamed into place, so a crash never
+    leaves a half-written template under ``path``. Data chunks are not written (``compute=False``): they
+    read as the fill value (NaN, 0, false, status pending) until their point is written.
+    """
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.template-{os.getpid()}")
+    if tmp.exists():
+        shutil.rmtree(tmp)
+    coords: dict = {}
+    for d in grid.dims:
+        attrs = _coord_attrs(d)
+        coords[d] = (d, grid.coords[d], attrs)
+    if grid.mu_f_same:
+        coords["mu_f"] = (
+            "mu_t",
+            grid.coords["mu_t"].copy(),
+            _coord_attrs("mu_f") | {"comment": "mu_f = mu_t"},
+        )
+    for d, (values, attrs) in extra_coords(config).items():
+        coords[d] = (d, values, attrs)
+    ds = xr.Dataset(coords=coords)
+    chunk_swept = (1,) * len(grid.dims)
+    encoding = {}
+    for name, spec in cube_variables(config).items():
+        dims = grid.dims + spec.dims
+        extra_shape = tuple(ds.sizes[d] for d in spec.dims)
+        shape = grid.shape + extra_shape
+        chunks = chunk_swept + extra_shape
+        if spec.dtype == "object":
+            # Strings cannot be a lazy template (xarray would load them to pick a dtype): write "" eagerly.
+            data = np.full(shape, "", dtype=object)
+        else:
+            data = da.zeros(shape, dtype=spec.dtype, chunks=chunks)
+        ds[name] = (dims, data, spec.attrs)
+        encoding[name] = {"chunks": chunks}
+    ds.attrs.update(_attrs(config, config_fingerprint(config)))
+    ds.to_zarr(tmp, mode="w-", compute=False, zarr_format=ZARR_FORMAT, consolidated=False, encoding=encoding)
+    if path.exists():
+        shutil.rmtree(path)
+    os.replace(tmp, path)
+
+
+def _coord_attrs(name: str) -> dict:
+    return {
+        "A": {"long_name": "heave amplitude A", "units": "1"},
+        "B": {"long_name": "bending rigidity B", "units": "1"},
+        "mu_t": {"long_name": "transverse friction coefficient mu_t", "units": "1"},
+        "mu_f": {"long_name": "forward friction coefficient mu_f", "units": "1"},
+        "branch": {"long_name": "continuation direction along the continuation axis", "units": "1"},
+    }[name]
+
+
+class CubeWriter:
+    """Writes finished points into an existing cube, each into its own chunk-aligned region.
+
+    A point is written in two steps: its data, then its status. The status is the commit mark: a point
+    whose status is not pending is complete, so a run killed between the two steps only redoes that point.
+    """
+
+    def __init__(self, path: str | Path, config: dict, grid: Grid):
+        self.path = Path(path)
+        self.dims = grid.dims
+        self.specs = cube_variables(config)
+        self.sizes = {d: len(v[0]) for d, v in extra_coords(config).items()}
+
+    def write(self, index: tuple[int, ...], status: int, values: dict) -> None:
+        """Write one point. ``values`` maps variable names to scalars or arrays of the spec's shape."""
+        region = {d: slice(i, i + 1) for d, i in zip(self.dims, index, strict=True)}
+        one = (1,) * len(self.dims)
+        data = {}
+        for name, spec in self.specs.items():
+            if name == "status" or name not in values:
+                continue
+            shape = tuple(self.sizes[d] for d in spec.dims)
+            value = np.asarray(values[name], dtype=object if spec.dtype == "object" else spec.dtype)
+            if value.shape != shape:
+                raise ValueError(f"point variable {name!r} has shape {value.shape}, the cube expects {shape}")
+            data[name] = (self.dims + spec.dims, value.reshape(one + shape))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", category=UserWarning)
+            if data:
+                xr.Dataset(data).to_zarr(self.path, region=region, mode="r+", consolidated=False)
+            xr.Dataset({"status": (self.dims, np.full(one, status, dtype="int8"))}).to_zarr(
+                self.path, region=region, mode="r+", consolidated=False
+            )
+
+
+def read_status(path: str | Path) -> np.ndarray:
+    """The status array of a cube (0 pending, 1 converged, 2 failed), read without consolidated metadata."""
+    return np.asarray(zarr.open_array(Path(path) / "status", mode="r")[...])
+
+
+def read_attrs(path: str | Path) -> dict:
+    """A cube's dataset attributes, read without consolidated metadata."""
+    return dict(zarr.open_group(str(path), mode="r", use_consolidated=False).attrs)
+
+
+def update_attrs(path: str | Path, **attrs) -> None:
+    """Change dataset attributes of a cube in place (consolidate afterwards)."""
+    zarr.open_group(str(path), mode="r+", use_consolidated=False).attrs.update(attrs)
+
+
+def consolidate(path: str | Path) -> None:
+    """Consolidate the cube's metadata (done once at the end of a run)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # consolidated metadata is not (yet) part of the zarr v3 spec
+        zarr.consolidate_metadata(str(path))
+
+
+def is_cube(path: str | Path) -> bool:
+    """Whether ``path`` holds a foilsweep cube (a zarr group with a config fingerprint)."""
+    try:
+        return "config_fingerprint" in read_attrs(path)
+    except Exception:  # noqa: BLE001 - anything unreadable is "not a cube"
+        return False
+
+
+def open_cube(path: str | Path) -> xr.Dataset:
+    """Open a sweep cube lazily as an :class:`xarray.Dataset`.
+
+    Parameters
+    ----------
+    path
+        The cube's zarr directory (``results/cubes/<name>.zarr``).
+
+    Returns
+    -------
+    xarray.Dataset
+        Dims ``A, B, mu_t`` (``mu_f`` too unless ``mu_f: same``, ``branch`` for continuation sweeps),
+        per-point variables as documented in docs/sweeps.md, the config and provenance in ``attrs``.
+        Points not yet run have ``status == 0`` (pending); use ``ds.where(ds.status == 1)`` for converged.
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``path`` does not exist.
+    ValueError
+        If ``path`` is not a foilsweep cube.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"no cube at {path}")
+    if not is_cube(path):
+        raise ValueError(f"{path} is not a foilsweep cube (no zarr group with a sweep config)")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", category=RuntimeWarning)
+        consolidated = (path / "zarr.json").exists() and "consolidated_metadata" in (
+            path / "zarr.json"
+        ).read_text()
+        return xr.open_zarr(path, consolidated=consolidated or None)
+
+
+def describe_cube(path: str | Path) -> str:
+    """A text summary of a cube (``foilsweep show``): dims, status counts, variables and provenance."""
+    ds = open_cube(path)
+    lines = [f"cube {path}", f"  title: {ds.attrs.get('title', '')}"]
+    for d in ds["status"].dims:
+        values = ds[d].values
+        if values.dtype.kind in "fi" and len(values) > 1:
+            span = f"{values.min():.6g} .. {values.max():.6g}"
+        else:
+            span = ", ".join(str(v) for v in values[:6]) + (" ..." if len(values) > 6 else "")
+        lines.append(f"  dim {d}: {len(values)} ({span})")
+    if ds.attrs.get("mu_f_same"):
+        lines.append("  mu_f = mu_t (coordinate along mu_t)")
+    status = np.asarray(ds["status"].values)
+    counts = {
+        name: int(np.count_nonzero(status == code)) for code, name in enumerate(STATUS_MEANINGS.split())
+    }
+    lines.append("  status: " + ", ".join(f"{v} {k}" for k, v in counts.items()) + f" of {status.size}")
+    failed = np.argwhere(status == FAILED)
+    for idx in failed[:5]:
+        where = ", ".join(f"{d}={ds[d].values[i]}" for d, i in zip(ds["status"].dims, idx, strict=True))
+        lines.append(f"    failed at {where}: {ds['message'].values[tuple(idx)]}")
+    others = [v for v in ds.data_vars if v not in ("status", "message")]
+    lines.append("  variables: " + ", ".join(others))
+    for key in ("source", "base", "initial", "protocol", "numerics"):
+        lines.append(f"  {key}: {ds.attrs.get(key, '')}")
+    lines.append("  history: " + str(ds.attrs.get("history", "")).replace("\n", "\n           "))
+    return "\n".join(lines)

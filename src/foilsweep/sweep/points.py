@@ -1,0 +1,124 @@
+"""One sweep point as a dask task: simulate, reduce, and turn any failure into a recorded status."""
+
+from __future__ import annotations
+
+import time
+import traceback
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from ..errors import ConvergenceError
+from .config import Point
+from .cube import CONVERGED, FAILED
+
+__all__ = ["PointFunction", "run_link", "run_single", "simulate_point", "warm_up"]
+
+#: ``point_function(parameters, config, restart) -> (values, state)``: ``parameters`` holds A, B, mu_t,
+#: mu_f; ``restart`` is the previous point's state in a continuation branch (None otherwise); ``values``
+#: maps cube variable names to values; ``state`` is what the next point of the branch starts from.
+PointFunction = Callable[[dict, dict, Any], tuple[dict, Any]]
+
+
+def _initial_state(config: dict, A: float, B: float, n: int) -> dict:
+    if config["initial"] == "rest":
+        return {}
+    from foilsweep import linear
+
+    s = np.arange(n + 1) / n
+    if config["initial"] == "paper":
+        kappa0, kappa_t0 = linear.paper_initial_curvature(A, s)
+    else:
+        kappa0, kappa_t0 = linear.periodic_initial_curvature(A, B, s)
+    return {"kappa0": kappa0, "kappa_t0": kappa_t0}
+
+
+def restart_state(ds: xr.Dataset) -> xr.Dataset:
+    """The part of a trajectory that ``simulate(restart=...)`` needs: its ``restart_*`` state and attrs."""
+    return ds[[name for name in ds.data_vars if name.startswith("restart_")]]
+
+
+def simulate_point(parameters: dict, config: dict, restart: xr.Dataset | None = None):
+    """The real point function: :func:`foilsweep.simulate` for ``config["periods"]``, then the reduction.
+
+    A continuation step passes the previous point's state as ``restart`` (then ``initial`` is not used).
+    Returns ``(values, state)`` with ``state`` the restart part of the trajectory.
+    """
+    from foilsweep.simulate import simulate
+
+    from .reduce import reduce_trajectory
+
+    numerics = dict(config["numerics"])
+    kwargs = dict(parameters, periods=config["periods"], save_every=numerics.pop("save_every"))
+    kwargs.update({k: v for k, v in numerics.items() if k in ("friction_eps", "tol")})
+    if restart is None:
+        kwargs.update(base=config["base"], n=numerics["n"], steps_per_period=numerics["steps_per_period"])
+        kwargs.update(_initial_state(config, parameters["A"], parameters["B"], numerics["n"]))
+    ds = simulate(**kwargs, restart=restart)
+    return reduce_trajectory(ds, config), restart_state(ds)
+
+
+def warm_up(config: dict) -> float:
+    """Compile (or load) the numba kernels once in this process before workers start; returns seconds.
+
+    Several processes compiling the same ``cache=True`` functions at once can corrupt the cache
+    (numba #4807), so the sweep runs one tiny simulation of the config's base here first.
+    """
+    from foilsweep.simulate import simulate
+
+    start = time.perf_counter()
+    simulate(
+        A=0.05,
+        B=1.0,
+        mu_t=1.0,
+        mu_f=0.5,
+        base=config["base"],
+        periods=0.25,
+        n=8,
+        steps_per_period=16,
+        save_every=1,
+    )
+    return time.perf_counter() - start
+
+
+def _failure_message(exc: BaseException) -> str:
+    if isinstance(exc, ConvergenceError):
+        return f"ConvergenceError: {exc} (t={exc.t:.6g}, step={exc.step}, residual={exc.residual:.3g})"
+    if isinstance(exc, (ValueError, ArithmeticError)):
+        return f"{type(exc).__name__}: {exc}"
+    # Anything else is most likely a bug: keep where it happened.
+    where = traceback.extract_tb(exc.__traceback__)[-1] if exc.__traceback__ else None
+    place = f" at {where.filename}:{where.lineno}" if where else ""
+    return f"{type(exc).__name__}: {exc}{place}"
+
+
+def _run(point_function: PointFunction, point: Point, config: dict, restart) -> tuple[dict, Any]:
+    start = time.perf_counter()
+    try:
+        values, state = point_function(point.parameters, config, restart)
+        record = {"status": CONVERGED, "message": "", "values": dict(values)}
+    except Exception as exc:  # noqa: BLE001 - a failed point is recorded, the sweep goes on
+        record = {"status": FAILED, "message": _failure_message(exc), "values": {}}
+        state = None
+    record["index"] = point.index
+    record["label"] = point.label()
+    record["values"]["message"] = record["message"]
+    record["values"]["wall_time"] = time.perf_counter() - start
+    return record, state
+
+
+def run_single(point_function: PointFunction, point: Point, config: dict) -> dict:
+    """Run one independent point; returns its record (index, status, message, values)."""
+    return _run(point_function, point, config, None)[0]
+
+
+def run_link(point_function: PointFunction, point: Point, config: dict, carried) -> tuple[dict, Any]:
+    """Run one continuation step from ``carried`` (the last converged state of the branch, or None).
+
+    Returns the record and the state the next step starts from: this point's final state if it
+    converged, else ``carried`` unchanged (the branch continues from its last converged point).
+    """
+    record, state = _run(point_function, point, config, carried)
+    return record, (state if record["status"] == CONVERGED else carried)

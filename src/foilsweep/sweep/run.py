@@ -1,0 +1,365 @@
+"""Running a sweep: prepare or resume the cube, fan the points out on dask, write each as it finishes."""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import operator
+import os
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .config import (
+    Grid,
+    Point,
+    config_differences,
+    config_fingerprint,
+    expand_grid,
+    load_config,
+    normalize_config,
+)
+from .cube import (
+    CONVERGED,
+    FAILED,
+    PENDING,
+    CubeWriter,
+    consolidate,
+    is_cube,
+    read_attrs,
+    read_status,
+    update_attrs,
+    write_template,
+)
+from .points import PointFunction, run_link, run_single, simulate_point, warm_up
+from .progress import Progress, format_duration
+
+__all__ = ["FailedPointsError", "SweepError", "default_out", "plan_sweep", "run_sweep"]
+
+#: Seconds per time step at n = 64 measured on the prototype (DESIGN.md): about 3/4 of it scales with n
+#: (residual evaluations), 1/4 with n^2 (rank-one inverse-Jacobian updates).
+SECONDS_PER_STEP_N64 = 45e-6
+
+
+class SweepError(RuntimeError):
+    """A sweep that cannot start or go on (a refused cube, a bad argument); the message says why."""
+
+
+class FailedPointsError(SweepError):
+    """Raised by ``run_sweep(strict=True)`` when the finished cube holds failed points."""
+
+    def __init__(self, path: Path, failed: int, total: int):
+        self.path, self.failed, self.total = path, failed, total
+        super().__init__(f"{failed} of {total} points failed in {path} (strict mode)")
+
+
+def default_out(config: dict) -> Path:
+    """Where a sweep's cube goes without ``--out``: ``results/cubes/<name>.zarr`` (relative to the cwd)."""
+    return Path("results") / "cubes" / f"{config['name']}.zarr"
+
+
+def _as_config(config: dict | str | os.PathLike) -> dict:
+    if isinstance(config, (str, os.PathLike)):
+        return load_config(config)
+    text = config.get("_text") if isinstance(config, dict) else None
+    out = normalize_config(config)
+    if text is not None:
+        out["_text"] = text
+    return out
+
+
+def estimate_seconds_per_point(config: dict) -> float:
+    """Estimated single-core seconds of one point (a model of the kernel's cost, not a measurement)."""
+    n = config["numerics"]["n"]
+    per_step = SECONDS_PER_STEP_N64 * (0.75 * n / 64 + 0.25 * (n / 64) ** 2)
+    return per_step * config["periods"] * config["numerics"]["steps_per_period"]
+
+
+def plan_sweep(
+    config: dict | str | os.PathLike, out: str | os.PathLike | None = None, workers: int | None = None
+) -> dict[str, Any]:
+    """What a run would do, without doing it (``foilsweep sweep --dry-run``).
+
+    Returns
+    -------
+    dict
+        ``name, out, dims, shape, points, pending, state`` (new, resume, refused: ...),
+        ``steps_per_point``, ``seconds_per_point`` (estimated), ``core_seconds``, ``workers``,
+        ``wall_seconds`` (the estimate divided over the workers).
+    """
+    config = _as_config(config)
+    grid = expand_grid(config)
+    out = Path(out) if out is not None else default_out(config)
+    pending = grid.size
+    state = "new"
+    if out.exists():
+        if not is_cube(out):
+            state = f"refused: {out} exists and is not a foilsweep cube (--overwrite replaces it)"
+        else:
+            stored = json.loads(read_attrs(out).get("config", "{}"))
+            diff = config_differences(stored, config)
+            if diff:
+                state = f"refused: {out} was made from a different config (differs in {', '.join(diff)})"
+            else:
+                pending = int(np.count_nonzero(read_status(out) == PENDING))
+                state = f"resume: {grid.size - pending} of {grid.size} points already finished"
+    workers = workers or os.cpu_count() or 1
+    per_point = estimate_seconds_per_point(config)
+    to_run = _points_to_simulate(grid, read_status(out) if state.startswith("resume") else None)
+    return {
+        "name": config["name"],
+        "out": str(out),
+        "dims": dict(zip(grid.dims, grid.shape, strict=True)),
+        "points": grid.size,
+        "pending": pending,
+        "simulations": to_run,
+        "state": state,
+        "steps_per_point": config["periods"] * config["numerics"]["steps_per_period"],
+        "seconds_per_point": per_point,
+        "core_seconds": per_point * to_run,
+        "workers": workers,
+        "wall_seconds": per_point * to_run / min(workers, max(1, _parallel_chains(grid, to_run))),
+        "numerics": config["numerics"],
+        "protocol_periods": config["periods"],
+        "window": config["window"],
+    }
+
+
+def describe_plan(plan: dict) -> str:
+    """The dry-run report as text."""
+    dims = " x ".join(f"{d} {k}" for d, k in plan["dims"].items())
+    num = plan["numerics"]
+    wall = format_duration(plan["wall_seconds"])
+    lines = [
+        f"sweep {plan['name']} -> {plan['out']}",
+        f"  grid: {dims} = {plan['points']} points; {plan['pending']} pending ({plan['state']})",
+        f"  each point: {plan['protocol_periods']} periods x {num['steps_per_period']} steps"
+        f" at n = {num['n']} = {plan['steps_per_point']} steps; window {plan['window']} periods",
+        f"  estimated cost: {plan['seconds_per_point']:.3g} s per point, {plan['simulations']} simulations,"
+        f" {plan['core_seconds'] / 3600:.3g} core-hours; about {wall} on {plan['workers']} workers",
+        f"  (model: {SECONDS_PER_STEP_N64 * 1e6:.0f} us per step at n = 64, DESIGN.md prototype timing)",
+    ]
+    return "\n".join(lines)
+
+
+def _parallel_chains(grid: Grid, to_run: int) -> int:
+    return len(grid.chains) if len(grid.chains[0]) > 1 else to_run
+
+
+def _chain_todo(chain: list[Point], status: np.ndarray | None) -> tuple[list[Point], set]:
+    """The prefix of a chain that must be simulated and the indices in it that must be written."""
+    pending = {p.index for p in chain if status is None or status[p.index] == PENDING}
+    if not pending:
+        return [], pending
+    last = max(i for i, p in enumerate(chain) if p.index in pending)
+    # A continuation branch has no stored states: the finished points before a pending one are re-run
+    # (deterministically, not re-written) to rebuild the state it starts from.
+    return chain[: last + 1], pending
+
+
+def _points_to_simulate(grid: Grid, status: np.ndarray | None) -> int:
+    return sum(len(_chain_todo(chain, status)[0]) for chain in grid.chains)
+
+
+def _prepare(out: Path, config: dict, grid: Grid, overwrite: bool) -> str:
+    if out.exists() and not out.is_dir():
+        raise SweepError(f"--out {out} exists and is not a directory")
+    if out.exists() and not overwrite:
+        if not is_cube(out):
+            raise SweepError(
+                f"{out} exists and is not a foilsweep cube; refusing to touch it "
+                "(use --overwrite to replace it)"
+            )
+        attrs = read_attrs(out)
+        if attrs.get("config_fingerprint") != config_fingerprint(config):
+            stored = json.loads(attrs.get("config", "{}"))
+            diff = config_differences(stored, config) or ["(package defaults)"]
+            raise SweepError(
+                f"{out} was made from a different config (differs in: {', '.join(diff)}); "
+                "use --overwrite to replace it, or --out for a new cube"
+            )
+        shape = read_status(out).shape
+        if shape != grid.shape:
+            raise SweepError(f"{out} has shape {shape}, the config's grid {grid.shape}; use --overwrite")
+        return "resume"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    write_template(out, config, grid)
+    return "new"
+
+
+def _client(workers: int | None, scheduler: str | None):
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler:
+        return Client(scheduler), None
+    n = workers or os.cpu_count() or 1
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+    return Client(cluster), cluster
+
+
+def _failed_record(point: Point, message: str) -> dict:
+    return {
+        "index": point.index,
+        "label": point.label(),
+        "status": FAILED,
+        "message": message,
+        "values": {"message": message},
+    }
+
+
+def _run_synchronous(pf: PointFunction, grid: Grid, config: dict, status) -> Iterator[dict]:
+    for chain in grid.chains:
+        todo, pending = _chain_todo(chain, status)
+        carried = None
+        for point in todo:
+            if len(chain) == 1:
+                record = run_single(pf, point, config)
+            else:
+                record, carried = run_link(pf, point, config, carried)
+            if point.index in pending:
+                yield record
+
+
+def _run_distributed(client, pf: PointFunction, grid: Grid, config: dict, status) -> Iterator[dict]:
+    from dask.distributed import as_completed
+
+    futures = {}
+    for chain in grid.chains:
+        todo, pending = _chain_todo(chain, status)
+        carried = None
+        for point in todo:
+            if len(chain) == 1:
+                record = client.submit(run_single, pf, point, config, pure=False)
+            else:
+                link = client.submit(run_link, pf, point, config, carried, pure=False)
+                record = client.submit(operator.itemgetter(0), link, pure=False)
+                carried = client.submit(operator.itemgetter(1), link, pure=False)
+            if point.index in pending:
+                futures[record] = point
+            else:
+                record.release()
+    for future in as_completed(list(futures)):
+        point = futures.pop(future)
+        try:
+            result = future.result()
+        except Exception as exc:  # noqa: BLE001 - e.g. a worker that died under the point
+            result = _failed_record(point, f"{type(exc).__name__}: {exc}")
+        future.release()
+        yield result
+
+
+def run_sweep(
+    config: dict | str | os.PathLike,
+    out: str | os.PathLike | None = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    overwrite: bool = False,
+    strict: bool = False,
+    progress: bool = True,
+    *,
+    client=None,
+    point_function: PointFunction | None = None,
+) -> Path:
+    """Run (or resume) a sweep and return the path of its cube.
+
+    Parameters
+    ----------
+    config
+        A YAML path, or a config dict (validated and normalised here).
+    out
+        The cube's zarr directory; default ``results/cubes/<name>.zarr``.
+    workers
+        Worker processes of the local dask cluster (default: the machine's cores).
+    scheduler
+        Address of a running ``dask.distributed`` scheduler to use instead of a local cluster, or
+        ``"synchronous"`` to run every point in this process (debugging, tests).
+    overwrite
+        Replace an existing cube made from a different config (or anything else at ``out``).
+    strict
+        Raise :class:`FailedPointsError` at the end if any point failed.
+    progress
+        Draw the progress line and the final summary on stderr.
+    client
+        An existing ``dask.distributed.Client`` to run on (overrides ``workers`` and ``scheduler``).
+    point_function
+        Test and benchmark hook replacing :func:`foilsweep.sweep.points.simulate_point` (see
+        :mod:`foilsweep.sweep.standin`); must be picklable for dask.
+
+    Raises
+    ------
+    ConfigError
+        If the config is invalid (nothing is written).
+    SweepError
+        If ``out`` holds a cube of a different config (and not ``overwrite``), or cannot be used.
+    FailedPointsError
+        With ``strict=True``, if points failed (the cube is complete and consolidated all the same).
+    """
+    config = _as_config(config)
+    grid = expand_grid(config)
+    if workers is not None and (not isinstance(workers, int) or isinstance(workers, bool) or workers < 1):
+        raise SweepError(f"workers must be a positive integer, got {workers!r}")
+    out = Path(out) if out is not None else default_out(config)
+    mode = _prepare(out, config, grid, overwrite)
+    status = read_status(out)
+    finished = int(np.count_nonzero(status != PENDING))
+    bar = Progress(
+        grid.size, skipped=finished, failed=int(np.count_nonzero(status == FAILED)), enabled=progress
+    )
+    writer = CubeWriter(out, config, grid)
+    pf = point_function or simulate_point
+    new_failures: list[dict] = []
+    cluster = own_client = None
+    try:
+        if finished < grid.size:
+            if scheduler == "synchronous" and client is None:
+                records = _run_synchronous(pf, grid, config, status)
+            else:
+                if point_function is None:
+                    warm_up(config)
+                if client is None:
+                    own_client, cluster = _client(workers, scheduler)
+                records = _run_distributed(client or own_client, pf, grid, config, status)
+            for record in records:
+                try:
+                    writer.write(record["index"], record["status"], record["values"])
+                except (ValueError, TypeError) as exc:
+                    point_failure = {**record, "status": FAILED, "message": f"cannot store the point: {exc}"}
+                    writer.write(record["index"], FAILED, {"message": point_failure["message"]})
+                    record = point_failure
+                if record["status"] == FAILED:
+                    new_failures.append(record)
+                bar.update(failed=record["status"] == FAILED)
+    finally:
+        bar.close()
+        if own_client is not None:
+            own_client.close()
+        if cluster is not None:
+            cluster.close()
+    if mode == "resume" and finished < grid.size:
+        from foilsweep import __version__
+
+        now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+        history = read_attrs(out).get("history", "")
+        update_attrs(
+            out,
+            history=f"{history}\n{now} resumed by foilsweep {__version__} ({grid.size - finished} points)",
+        )
+    consolidate(out)
+    status = read_status(out)
+    failed = int(np.count_nonzero(status == FAILED))
+    if progress:
+        converged = int(np.count_nonzero(status == CONVERGED))
+        print(
+            f"sweep {config['name']}: {grid.size} points, {converged} converged, {failed} failed -> {out}",
+            file=sys.stderr,
+        )
+        for record in new_failures[:5]:
+            print(f"  failed: {record['label']}: {record['message']}", file=sys.stderr)
+        if len(new_failures) > 5:
+            print(f"  ... and {len(new_failures) - 5} more (see the cube's `message`)", file=sys.stderr)
+    if strict and failed:
+        raise FailedPointsError(out, failed, grid.size)
+    return out
