@@ -18,8 +18,8 @@ ArrayLike = np.ndarray | Callable[[np.ndarray], np.ndarray] | None
 
 DEFAULT_N = 64
 DEFAULT_STEPS_PER_PERIOD = 400
-DEFAULT_FRICTION_EPS = 1e-4
-DEFAULT_TOL = 1e-10
+DEFAULT_FRICTION_EPS = 1e-3
+DEFAULT_TOL = 1e-3
 MAX_ITERATIONS = 60
 STALL_AFTER = 12
 
@@ -136,9 +136,11 @@ def simulate(
         Keep every k-th step; default: the largest divisor of steps_per_period not above spp/50.
     friction_eps
         Regularisation of the unit velocity, u/sqrt(|u|^2 + eps^2), with eps = friction_eps * 2 pi A
-        (friction_eps itself when A = 0). 0 is the exact Coulomb law. Default 1e-4.
+        (friction_eps itself when A = 0). 0 is the exact Coulomb law. Default 1e-3.
     tol
-        The step is accepted when the next quasi-Newton correction is below tol * (1 + max|kappa|).
+        The step is accepted when the next quasi-Newton correction is below ``tol`` times the distance of
+        the iterate from the predictor (Milne's estimate of the step's truncation error), so the
+        nonlinear-solve error stays a fixed fraction of the discretisation error. Default 1e-3.
     progress
         Optional callable ``progress(t, t_end)`` called every few periods.
 

@@ -79,6 +79,18 @@ def _broyden_update(H, s, y, Hy, sH):
 
 
 @njit(cache=True)
+def _converged(dn, z, zpred, tol):
+    # Milne's device: z - zpred estimates the step's local truncation error, so the nonlinear error is
+    # kept a fraction tol of the discretisation error (with a floor for an exact predictor)
+    diff = 0.0
+    big = 0.0
+    for i in range(z.size):
+        diff = max(diff, abs(z[i] - zpred[i]))
+        big = max(big, abs(z[i]))
+    return dn <= tol * (diff + 1e-9 * (1.0 + big))
+
+
+@njit(cache=True)
 def _norm2(v):
     acc = 0.0
     for i in range(v.size):
@@ -111,7 +123,7 @@ def _newton_line_search(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, out):
         dn = _max_abs(d)
         if not math.isfinite(dn):
             break
-        if dn <= tol * (1.0 + _max_abs(z)):
+        if _converged(dn, z, scratch[5], tol):
             # wk must hold the fields of z: the FD loop left them at a perturbed point
             g0 = evaluate(z, free, prm, rhs, wk, F)
             nev += 1
@@ -145,8 +157,9 @@ def _newton_line_search(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, out):
 def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
     """Solve F(z) = 0 in place starting from the predictor in ``z``.
 
-    ``scratch`` is a (5, m) array. On return ``wk`` holds the fields of the accepted ``z`` (the last point
-    evaluated: it is accepted when the next quasi-Newton step would be smaller than ``tol * (1 + max|z|)``).
+    ``scratch`` is a (6, m) array. On return ``wk`` holds the fields of the accepted ``z`` (the last point
+    evaluated: it is accepted when the next quasi-Newton step would be smaller than ``tol`` times the
+    distance from the predictor, an estimate of the step's truncation error; see ``_converged``).
     ``out`` receives (iterations, residual evaluations, final step size, scaled residual, B kappa_s(0)).
     Broyden from the carried H first; if that stalls (``stall_after`` iterations, a non-finite step, or a
     rejected update), Newton with fresh Jacobians and a line search takes over. Returns a code.
@@ -156,6 +169,9 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
     d = scratch[1]
     Hy = scratch[2]
     sH = scratch[3]
+    zpred = scratch[5]
+    for i in range(m):
+        zpred[i] = z[i]
     g0 = evaluate(z, free, prm, rhs, wk, F)
     nev = 1
     it = 0
@@ -171,7 +187,7 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
         dn = _max_abs(d)
         if not math.isfinite(dn):
             break
-        if dn <= tol * (1.0 + _max_abs(z)):
+        if _converged(dn, z, zpred, tol):
             code = OK
             break
         for i in range(m):

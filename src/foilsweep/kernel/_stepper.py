@@ -123,7 +123,7 @@ def run(
     prm[P_X0] = hist_pos[0, 0, 0]
     z = np.empty(m)
     F = np.empty(m)
-    scratch = np.empty((5, m))
+    scratch = np.empty((6, m))
     info = np.zeros(5)
     two_pi = 2.0 * math.pi
     reg_band2 = (10.0 * eps) ** 2
