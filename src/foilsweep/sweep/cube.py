@@ -78,9 +78,9 @@ def extra_coords(config: dict) -> dict[str, tuple[np.ndarray, dict]]:
         )
         out["s"] = (np.arange(numerics["n"] + 1) / numerics["n"], {"long_name": "arclength", "units": "1"})
     if store["tip"]:
-        samples = window * per_period
+        # Closed like the analysis window: from t_end - window to t_end, window * per_period + 1 samples.
         out["sample"] = (
-            (np.arange(samples) + 1) / per_period,
+            np.arange(window * per_period + 1) / per_period,
             {"long_name": "time since the start of the analysed window", "units": "1"},
         )
     return out

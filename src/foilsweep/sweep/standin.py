@@ -6,7 +6,9 @@ for subprocess runs, from environment variables:
 
 ``FOILSWEEP_STANDIN_SECONDS``  seconds each point takes (default 0);
 ``FOILSWEEP_STANDIN_BUSY``      1: spend them computing (a CPU-bound point), else sleeping;
-``FOILSWEEP_STANDIN_FAIL_B``    points with B above this value raise a ConvergenceError.
+``FOILSWEEP_STANDIN_FAIL_B``    points with B above this value raise a ConvergenceError;
+``FOILSWEEP_STANDIN_LOG``       a file to which every call appends one line (its parameters), so a test can
+                                count how often each point was simulated.
 """
 
 from __future__ import annotations
@@ -55,6 +57,9 @@ def synthetic_point(
     if fail_B_above is None and env.get("FOILSWEEP_STANDIN_FAIL_B"):
         fail_B_above = float(env["FOILSWEEP_STANDIN_FAIL_B"])
     A, B, mu_t, mu_f = (float(parameters[k]) for k in ("A", "B", "mu_t", "mu_f"))
+    if env.get("FOILSWEEP_STANDIN_LOG"):
+        with open(env["FOILSWEEP_STANDIN_LOG"], "a", encoding="utf-8") as log:
+            log.write(f"{A!r} {B!r} {mu_t!r} {mu_f!r}\n")
     if seconds > 0:
         (_busy if busy else time.sleep)(seconds)
     if fail_B_above is not None and B > fail_B_above:
