@@ -1,4 +1,4 @@
-"""Synthetic trajectory Datasets shaped like docs/trajectory.md, built from signals whose answers are known."""
+"""Synthetic trajectory Datasets shaped like docs/trajectory.md, from signals whose answers are known."""
 
 from __future__ import annotations
 
@@ -22,9 +22,17 @@ def make_trajectory(t, s, x, y, x_t=None, y_t=None, power=None, samples_per_peri
         "y": (("t", "s"), np.asarray(y, dtype=float), {"long_name": "vertical position", "units": "1"}),
     }
     if x_t is not None:
-        data["x_t"] = (("t", "s"), np.asarray(x_t, dtype=float), {"long_name": "horizontal velocity", "units": "1"})
+        data["x_t"] = (
+            ("t", "s"),
+            np.asarray(x_t, dtype=float),
+            {"long_name": "horizontal velocity", "units": "1"},
+        )
     if y_t is not None:
-        data["y_t"] = (("t", "s"), np.asarray(y_t, dtype=float), {"long_name": "vertical velocity", "units": "1"})
+        data["y_t"] = (
+            ("t", "s"),
+            np.asarray(y_t, dtype=float),
+            {"long_name": "vertical velocity", "units": "1"},
+        )
     if power is not None:
         data["power"] = (("t",), np.asarray(power, dtype=float), {"long_name": "input power", "units": "1"})
     attrs = {
@@ -52,3 +60,38 @@ def free_end_trajectory(
     y_t = heave_t[:, None] * (1 - s) + f_t(t)[:, None] * s
     x = np.broadcast_to(s, y.shape).copy()
     return make_trajectory(t, s, x, y, np.zeros_like(x), y_t, samples_per_period=samples_per_period)
+
+
+def sinusoids(components):
+    """f(t) = sum a cos(2π nu t + phase) and f_t(t), from (a, nu, phase) triples (nu in heave frequencies)."""
+    comps = [(float(a), float(nu), float(p)) for a, nu, p in components]
+
+    def f(t):
+        t = np.asarray(t, dtype=float)
+        return sum(a * np.cos(2 * np.pi * nu * t + p) for a, nu, p in comps)
+
+    def f_t(t):
+        t = np.asarray(t, dtype=float)
+        return sum(-2 * np.pi * nu * a * np.sin(2 * np.pi * nu * t + p) for a, nu, p in comps)
+
+    return f, f_t
+
+
+def locomoting_trajectory(
+    X0, X0_t, wave, periods: float, samples_per_period: int = 50, n: int = 32, power=None, bend: float = 0.0
+):
+    """A free-base trajectory: leading edge at X0(t); x = X0 + s - bend s²; y = wave(t, xi) with xi = x - X0.
+
+    Every node moves horizontally with the leading edge (x_t = X0_t), so the space-time mean of x_t is the
+    mean of X0_t.
+    """
+    t = times(periods, samples_per_period)
+    s = np.linspace(0, 1, n + 1)
+    xi = s - bend * s**2
+    x = X0(t)[:, None] + xi[None, :]
+    x_t = np.broadcast_to(X0_t(t)[:, None], x.shape).copy()
+    y = wave(t[:, None], xi[None, :])
+    h = 1e-6
+    y_t = (wave(t[:, None] + h, xi[None, :]) - wave(t[:, None] - h, xi[None, :])) / (2 * h)
+    p = None if power is None else power(t)
+    return make_trajectory(t, s, x, y, x_t, y_t, p, samples_per_period=samples_per_period)

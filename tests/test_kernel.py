@@ -44,7 +44,9 @@ def test_friction_mean_matches_textbook_formula_to_roundoff():
     for _ in range(2000):
         u0, u1 = RNG.normal(size=2), RNG.normal(size=2)
         eps = RNG.choice([0.0, 1e-3, 0.3])
-        np.testing.assert_allclose(compiled_mean(u0, u1, eps), naive.unit_velocity_mean(u0, u1, eps), rtol=0, atol=2e-13)
+        np.testing.assert_allclose(
+            compiled_mean(u0, u1, eps), naive.unit_velocity_mean(u0, u1, eps), rtol=0, atol=2e-13
+        )
 
 
 CASES = {

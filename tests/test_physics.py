@@ -16,7 +16,9 @@ def observed_orders(runs):
 
 
 def test_second_order_in_dt_with_friction():
-    runs = [foilsweep.simulate(**FRICTION, periods=1, n=32, steps_per_period=spp) for spp in (100, 200, 400, 800)]
+    runs = [
+        foilsweep.simulate(**FRICTION, periods=1, n=32, steps_per_period=spp) for spp in (100, 200, 400, 800)
+    ]
     orders = observed_orders(runs)
     assert np.all((orders > 1.7) & (orders < 2.3)), orders
 
@@ -38,7 +40,9 @@ def energy_defect(n, spp, **case):
     return (work - stored - dissipated) / work
 
 
-@pytest.mark.parametrize("case", [dict(A=0.1, B=1.0, mu_t=1.0), dict(A=0.1, B=10.0, mu_t=100.0, mu_f=0.01, base="free")])
+@pytest.mark.parametrize(
+    "case", [dict(A=0.1, B=1.0, mu_t=1.0), dict(A=0.1, B=10.0, mu_t=100.0, mu_f=0.01, base="free")]
+)
 def test_energy_budget_closes_to_discretisation_error(case):
     coarse, fine = energy_defect(32, 200, **case), energy_defect(64, 400, **case)
     assert abs(fine) < 1e-3
@@ -47,8 +51,8 @@ def test_energy_budget_closes_to_discretisation_error(case):
 
 def momentum_defect(n, spp, mu_t, mu_f):
     """Free foil, T(0) = 0: d/dt int x_t ds = int f_x ds. Relative defect over one period."""
-    ds = foilsweep.simulate(A=0.1, B=1.0, mu_t=mu_t, mu_f=mu_f, base="free", periods=2, n=n, steps_per_period=spp,
-                            save_every=1).sel(t=slice(1.0, 2.0))  # fmt: skip
+    case = dict(A=0.1, B=1.0, mu_t=mu_t, mu_f=mu_f, base="free", periods=2, n=n, steps_per_period=spp)
+    ds = foilsweep.simulate(**case, save_every=1).sel(t=slice(1.0, 2.0))
     s = ds.s.values
     theta = cumulative_trapezoid(ds.kappa.values, s, axis=1, initial=0.0)
     tx, ty = np.cos(theta), np.sin(theta)

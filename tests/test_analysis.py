@@ -1,0 +1,300 @@
+"""foilsweep.analysis on synthetic trajectories whose period, symmetry, spectrum and means are known exactly."""
+
+import numpy as np
+import pytest
+
+from foilsweep import analysis, linear
+from synthetic import free_end_trajectory, locomoting_trajectory, sinusoids
+
+GOLDEN = (np.sqrt(5) - 1) / 2
+
+# (components (a, nu, phase), period, symmetric). Symmetry y(t + 1/2 + j) = -y(t) holds iff every component
+# flips sign under the same shift: a component at nu = m / N flips under 1/2 + j iff m (1/2 + j) / N is half
+# an odd integer -- worked out by hand for each case.
+CASES = {
+    "sym P1 (odd harmonics)": ([(0.3, 1, 0.0), (0.05, 3, 0.3)], 1, True),
+    "asym P1 (even harmonic)": ([(0.3, 1, 0.0), (0.05, 2, 0.3)], 1, False),
+    "sym P3": ([(0.3, 1, 0.0), (0.08, 1 / 3, 0.2)], 3, True),
+    "asym P5": ([(0.3, 1, 0.0), (0.08, 2 / 5, 0.2)], 5, False),
+    "P6 (never exactly symmetric)": ([(0.3, 1, 0.0), (0.08, 1 / 6, 0.2)], 6, False),
+    "sym P13": ([(0.3, 1, 0.0), (0.1, 1 / 13, 0.0)], 13, True),
+    "asym P13": ([(0.3, 1, 0.0), (0.1, 1 / 13, 0.0), (0.05, 2 / 13, 0.4)], 13, False),
+    "asym P20": ([(0.3, 1, 0.0), (0.1, 1 / 20, 0.5)], 20, False),
+    "quasi-periodic": ([(0.3, 1, 0.0), (0.1, GOLDEN, 0.0)], 0, False),
+    "quasi-periodic, incommensurate with 1/2": ([(0.3, 1, 0.0), (0.1, 1 + np.sqrt(2) / 10, 0.0)], 0, False),
+}
+
+
+def run(components, periods=44, spp=50, noise=0.0, t_start=0.0, seed=0):
+    f, f_t = sinusoids(components)
+    ds = free_end_trajectory(f, f_t, periods, spp, t_start=t_start)
+    if noise:
+        rng = np.random.default_rng(seed)
+        scale_y = 0.5 * float(np.ptp(ds.y.isel(s=-1).values))
+        scale_v = 0.5 * float(np.ptp(ds.y_t.isel(s=-1).values))
+        ds["y"] = ds.y + noise * scale_y * rng.standard_normal(ds.y.shape)
+        ds["y_t"] = ds.y_t + noise * scale_v * rng.standard_normal(ds.y_t.shape)
+    return ds
+
+
+@pytest.mark.parametrize("name", list(CASES))
+@pytest.mark.parametrize("noise", [0.0, 1e-6])
+def test_periodicity_and_symmetry_of_known_signals(name, noise):
+    components, period, symmetric = CASES[name]
+    ds = run(components, noise=noise)
+    result = analysis.periodicity(ds, periods=42)
+    assert (result.period, result.symmetric) == (period, symmetric)
+    if period:
+        assert result.mismatch < 1e-3
+    else:
+        assert result.mismatch > 1e-3
+
+
+@pytest.mark.parametrize("spp", [49, 50, 64])
+@pytest.mark.parametrize("t_start", [0.0, 137.0])
+def test_odd_samples_per_period_and_restarted_times(spp, t_start):
+    # with an odd number of samples per period the half-integer times are interpolated
+    for name in ("sym P3", "asym P5", "sym P13"):
+        components, period, symmetric = CASES[name]
+        ds = run(components, periods=30, spp=spp, t_start=t_start)
+        result = analysis.periodicity(ds, periods=28)
+        assert (result.period, result.symmetric) == (period, symmetric), name
+
+
+def test_slow_transient_does_not_spoil_period_but_fast_one_does():
+    f, f_t = sinusoids(CASES["sym P1 (odd harmonics)"][0])
+    t_mid = 20.0
+
+    def with_drift(rate):
+        # the free end drifts slowly (rate per period, relative to the scale 0.35) across the window
+        def g(t):
+            return f(t) + rate * 0.35 * (t - t_mid)
+
+        def g_t(t):
+            return f_t(t) + rate * 0.35
+
+        return analysis.periodicity(free_end_trajectory(g, g_t, 40, 50), periods=40)
+
+    slow = with_drift(2e-4)  # 8e-3 of the scale across the window, 2e-4 per period
+    assert slow.period == 1
+    assert with_drift(5e-3).period == 0
+
+
+def test_period_needs_two_repetitions_and_bad_arguments():
+    ds = run(CASES["sym P13"][0], periods=20)
+    assert analysis.periodicity(ds, periods=20).period == 0  # 13 cannot be confirmed in 20 periods
+    assert np.isnan(analysis.return_mismatch(ds, 20, 20)[12])
+    with pytest.raises(ValueError, match="max_period"):
+        analysis.periodicity(ds, max_period=0)
+    with pytest.raises(ValueError, match="rtol"):
+        analysis.periodicity(ds, rtol=-1)
+    with pytest.raises(ValueError, match="periods"):
+        analysis.periodicity(ds, periods=50)
+    with pytest.raises(ValueError, match="periods"):
+        analysis.periodicity(ds, periods=1)
+    with pytest.raises(ValueError, match="ds"):
+        analysis.periodicity(ds.drop_vars("y_t"))
+
+
+def test_symmetry_mismatch_finds_the_shift():
+    ds = run(CASES["sym P13"][0])
+    mism = analysis.symmetry_mismatch(ds, 13, periods=40)
+    assert np.nanargmin(mism) == 6  # 2j + 1 = 13
+    assert np.sum(mism < 1e-3) == 1
+
+
+def test_trailing_window_and_free_end():
+    ds = run(CASES["sym P1 (odd harmonics)"][0], periods=20, spp=50)
+    w = analysis.trailing(ds, 5)
+    assert w.sizes["t"] == 5 * 50 + 1
+    assert float(w.t[0]) == pytest.approx(15.0)
+    assert float(w.t[-1]) == pytest.approx(20.0)
+    assert analysis.trailing(ds).sizes["t"] == 10 * 50 + 1  # default: second half
+    end = analysis.free_end(ds)
+    assert set(end.data_vars) >= {"y", "y_t", "x", "x_t"}
+    assert end.y.dims == ("t",)
+    np.testing.assert_array_equal(end.y.values, ds.y.values[:, -1])
+    assert analysis.samples_per_period(ds) == 50
+    with pytest.raises(ValueError, match="periods"):
+        analysis.trailing(ds, 21)
+    with pytest.raises(ValueError, match="periods"):
+        analysis.trailing(ds, -1)
+
+
+def dense_extremes(f, lo, count):
+    pos, neg = [], []
+    for m in range(count):
+        t = np.linspace(lo + m, lo + m + 1, 200001)
+        pos.append(f(t).max())
+        neg.append(f(t).min())
+    return np.array(pos), np.array(neg)
+
+
+def test_vibration_amplitude_matches_dense_extremes():
+    components = [(0.3, 1, 0.1), (0.06, 2, 1.0), (0.04, 0.5, 0.0)]  # period 2, lopsided
+    f, _ = sinusoids(components)
+    ds = run(components, periods=12, spp=50)
+    va = analysis.vibration_amplitude(ds, periods=8)
+    pos, neg = dense_extremes(f, 4.0, 8)
+    np.testing.assert_allclose(va.positive, pos, atol=2e-5)
+    np.testing.assert_allclose(va.negative, neg, atol=2e-5)
+    assert va.amplitude == pytest.approx(np.mean((pos - neg) / 2), abs=2e-5)
+    # alternate periods differ (period 2) -- visible in the per-period values
+    assert abs(va.positive[0] - va.positive[1]) > 1e-2
+
+
+def test_vibration_amplitude_of_pure_tone():
+    ds = run([(0.2, 1, 0.7)], periods=6, spp=20)
+    va = analysis.vibration_amplitude(ds, periods=4)
+    np.testing.assert_allclose(va.positive, 0.2, rtol=2e-4)
+    np.testing.assert_allclose(va.negative, -0.2, rtol=2e-4)
+
+
+def test_spectrum_amplitude_and_psd():
+    components = [(0.3, 1, 0.0), (0.05, 3, 0.3), (0.02, 0.5, 1.1)]
+    T = 20
+    ds = run(components, periods=T, spp=50)
+    freq, amp = analysis.spectrum(ds, periods=T)
+    assert freq[1] == pytest.approx(1 / T)
+    for a, nu, _ in components:
+        k = int(round(nu * T))
+        assert freq[k] == pytest.approx(nu)
+        assert amp[k] == pytest.approx(a, rel=1e-9)
+    others = np.delete(amp, [int(round(nu * T)) for _, nu, _ in components])
+    assert np.max(others) < 1e-10
+    freq, psd = analysis.spectrum(ds, periods=T, kind="psd")
+    y = ds.y.isel(s=-1).values[:-1]
+    assert np.sum(psd) * (freq[1] - freq[0]) == pytest.approx(np.mean(y**2), rel=1e-10)  # Parseval
+    assert psd[T] == pytest.approx(0.3**2 / 2 * T, rel=1e-9)
+    with pytest.raises(ValueError, match="kind"):
+        analysis.spectrum(ds, kind="power")
+
+
+def test_spectrum_of_quasi_periodic_signal_peaks_at_its_frequency():
+    ds = run(CASES["quasi-periodic"][0], periods=40)
+    freq, amp = analysis.spectrum(ds, periods=40)
+    mask = (freq > 0.1) & (freq < 0.9)
+    assert freq[mask][np.argmax(amp[mask])] == pytest.approx(GOLDEN, abs=1 / 40)
+
+
+def test_resonance_peaks_exact_for_parabolic_peaks():
+    B = np.logspace(-2.5, 1, 36)
+    u = np.log(B)
+    true_B = np.array([3.3, 0.0837, 0.0104])
+    heights = np.array([1.0, 0.6, 0.4])
+    a = np.max([h - 4.0 * (u - np.log(b)) ** 2 for h, b in zip(heights, true_B, strict=True)], axis=0)
+    peaks = analysis.resonance_peaks(B, a)
+    np.testing.assert_allclose(peaks.B, true_B, rtol=1e-10)
+    np.testing.assert_allclose(peaks.amplitude, heights, rtol=1e-10)
+    # shuffled input and a failed (NaN) point away from the peaks change nothing
+    rng = np.random.default_rng(1)
+    order = rng.permutation(B.size)
+    a_nan = a.copy()
+    a_nan[15] = np.nan
+    peaks2 = analysis.resonance_peaks(B[order], a_nan[order])
+    np.testing.assert_allclose(peaks2.B, true_B, rtol=1e-10)
+
+
+def test_resonance_peaks_refine_below_grid_spacing():
+    B = np.logspace(-1.5, 0.9, 40)
+    step = np.log(B[1] / B[0])
+    B0 = 2.71
+    a = 1.0 / np.sqrt((np.log(B / B0) / 0.15) ** 2 + 1.0)
+    peaks = analysis.resonance_peaks(B, a)
+    assert peaks.B.size == 1
+    assert abs(np.log(peaks.B[0] / B0)) < 0.1 * step
+
+
+def test_resonance_peaks_of_linear_curve_near_linear_resonances():
+    B = np.logspace(np.log10(0.005), np.log10(20), 400)
+    curve = linear.amplitude_curve(0.05, B)
+    peaks = analysis.resonance_peaks(B, curve)
+    step = np.log(B[1] / B[0])
+    expected = analysis.linear_resonances(3)
+    np.testing.assert_allclose(np.log(peaks.B[:3] / expected), 0.0, atol=step)
+
+
+def test_mean_speed_and_power_with_drift():
+    u0, g, a = -0.12, 3e-4, 0.05
+
+    def X0(t):
+        return u0 * t + 0.5 * g * t**2 + a * np.sin(2 * np.pi * t)
+
+    def X0_t(t):
+        return u0 + g * t + 2 * np.pi * a * np.cos(2 * np.pi * t)
+
+    def wave(t, xi):
+        return 0.1 * np.cos(2 * np.pi * (t - xi / 0.3))
+
+    def power(t):
+        return 0.8 + 0.3 * np.sin(4 * np.pi * t) + 1e-3 * t
+
+    ds = locomoting_trajectory(X0, X0_t, wave, periods=20, power=power)
+    m = analysis.mean_speed(ds, periods=10)
+    assert m.value == pytest.approx(u0 + g * 15.0, rel=1e-9)  # mean of a linear trend over [10, 20]
+    assert m.drift == pytest.approx(g, rel=1e-6)
+    p = analysis.mean_power(ds, periods=10)
+    assert p.value == pytest.approx(0.8 + 1e-3 * 15.0, rel=1e-9)
+    assert p.drift == pytest.approx(1e-3, rel=1e-6)
+    s = analysis.settledness(ds, periods=10)
+    assert s.speed == pytest.approx(g / abs(u0 + g * 15.0), rel=1e-6)
+    assert not s.steady  # speed changes by about 2.6 % over the window
+
+
+def test_settled_locomotion_is_steady():
+    def X0(t):
+        return -0.1 * t + 0.03 * np.sin(2 * np.pi * t)
+
+    def X0_t(t):
+        return -0.1 + 0.06 * np.pi * np.cos(2 * np.pi * t)
+
+    def wave(t, xi):
+        return 0.1 * np.sin(2 * np.pi * (t - xi / 0.1))
+
+    ds = locomoting_trajectory(X0, X0_t, wave, periods=12, power=lambda t: 1 + np.cos(2 * np.pi * t) ** 2)
+    s = analysis.settledness(ds)
+    assert s.steady
+    assert s.speed < 1e-12 and s.power < 1e-12 and s.amplitude < 1e-6
+    assert analysis.mean_speed(ds).value == pytest.approx(-0.1, rel=1e-12)
+
+
+@pytest.mark.parametrize("bend", [0.0, 0.08])
+def test_wave_speed_of_travelling_wave(bend):
+    c = 0.27
+
+    def wave(t, xi):
+        return (0.02 + 0.1 * xi) * np.cos(2 * np.pi * (t - xi / c) + 0.4)
+
+    def X0(t):
+        return -c * t
+
+    def X0_t(t):
+        return -c + 0 * t
+
+    ds = locomoting_trajectory(X0, X0_t, wave, periods=6, n=64, bend=bend)
+    ws = analysis.wave_speed(ds, periods=4)
+    assert ws.speed == pytest.approx(c, rel=1e-4)
+    assert ws.straightness < 1e-4
+    # a standing wave with a node: its phase jumps by π, the contours are not straight lines
+    standing = locomoting_trajectory(
+        X0, X0_t, lambda t, xi: 0.1 * np.cos(2 * np.pi * t) * np.cos(5 * xi + 0.3), periods=6, n=64
+    )
+    assert analysis.wave_speed(standing, periods=4).straightness > 0.1
+
+
+def test_leading_edge_recentred_path_closes():
+    a = 0.04
+
+    def X0(t):
+        return -0.1 * t + a * np.sin(2 * np.pi * t)
+
+    def X0_t(t):
+        return -0.1 + 2 * np.pi * a * np.cos(2 * np.pi * t)
+
+    ds = locomoting_trajectory(X0, X0_t, lambda t, xi: 0.1 * np.sin(2 * np.pi * t) + 0 * xi, periods=4)
+    le = analysis.leading_edge(ds, periods=2, recentre=True)
+    t = le.t.values
+    np.testing.assert_allclose(le.x.values, a * np.sin(2 * np.pi * t), atol=1e-12)
+    assert le.attrs["mean_velocity"] == pytest.approx(-0.1)
+    raw = analysis.leading_edge(ds, periods=2)
+    np.testing.assert_allclose(raw.x.values, X0(t), atol=1e-12)

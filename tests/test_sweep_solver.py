@@ -1,0 +1,124 @@
+"""Sweeps with the real solver: per-point values equal a direct simulate + reduction, on a 2-worker cluster."""
+
+from __future__ import annotations
+
+import copy
+import functools
+
+import numpy as np
+import pytest
+import xarray as xr
+
+import foilsweep
+from foilsweep.sweep import normalize_config, open_cube, run_sweep
+from foilsweep.sweep.reduce import reduce_trajectory
+from foilsweep.sweep.standin import synthetic_point
+
+CONFIG = {
+    "name": "tiny_real",
+    "base": "fixed",
+    "grid": {"A": [0.1, 0.2], "B": [0.5, 2.0], "mu_t": [1.0]},
+    "periods": 4,
+    "window": 2,
+    "numerics": {"n": 16, "steps_per_period": 100},
+    "store": {"phases": 5, "f_max": 3.0},
+}
+
+
+@pytest.fixture(scope="module")
+def client():
+    distributed = pytest.importorskip("distributed")
+    cluster = distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    )
+    with distributed.Client(cluster) as c:
+        yield c
+    cluster.close()
+
+
+def direct(config, **parameters):
+    """The per-point values computed by hand: simulate, then the reduction."""
+    config = normalize_config(config)
+    num = config["numerics"]
+    ds = foilsweep.simulate(
+        **parameters,
+        base=config["base"],
+        periods=config["periods"],
+        n=num["n"],
+        steps_per_period=num["steps_per_period"],
+        save_every=num["save_every"],
+    )
+    return ds, reduce_trajectory(ds, config)
+
+
+def test_two_by_two_real_sweep_on_two_workers(tmp_path, client):
+    out = run_sweep(CONFIG, out=tmp_path / "c.zarr", client=client, progress=False)
+    ds = open_cube(out).load()
+    assert (ds.status.values == 1).all(), ds.message.values
+    _, expected = direct(CONFIG, A=0.2, B=0.5, mu_t=1.0, mu_f=1.0)
+    point = ds.sel(A=0.2, B=0.5, mu_t=1.0)
+    for name, value in expected.items():
+        np.testing.assert_allclose(point[name].values, value, rtol=1e-12, atol=0, err_msg=name)
+    assert np.isnan(ds.speed.values).all()  # fixed base: no locomotion speed
+    assert (ds.amplitude.values > 0).all() and np.isfinite(ds.mean_power.values).all()
+    # a larger heave gives a larger tip motion at every B
+    assert (ds.amplitude.sel(A=0.2).values > ds.amplitude.sel(A=0.1).values).all()
+    assert (ds.wall_time.values > 0).all()
+    assert ds.attrs["numerics_n"] == 16
+
+
+def test_failures_on_the_cluster_are_recorded(tmp_path, client):
+    failing = functools.partial(synthetic_point, fail_B_above=1.0)
+    ds = open_cube(
+        run_sweep(CONFIG, out=tmp_path / "c.zarr", client=client, progress=False, point_function=failing)
+    )
+    np.testing.assert_array_equal(ds.status.sel(mu_t=1.0).values, [[1, 2], [1, 2]])
+
+
+def test_continuation_with_the_solver_restarts_from_the_neighbour(tmp_path):
+    config = copy.deepcopy(CONFIG)
+    config["grid"] = {"A": [0.1], "B": [1.0, 2.0], "mu_t": [1.0]}
+    config["periods"] = 3
+    config["continuation"] = {"axis": "B"}
+    ds = open_cube(run_sweep(config, out=tmp_path / "c.zarr", scheduler="synchronous", progress=False)).load()
+    assert (ds.status.values == 1).all(), ds.message.values
+    forward = ds.sel(branch="forward", A=0.1, mu_t=1.0)
+    backward = ds.sel(branch="backward", A=0.1, mu_t=1.0)
+    np.testing.assert_allclose(forward.t_end.values, [3.0, 6.0])
+    np.testing.assert_allclose(backward.t_end.values, [6.0, 3.0])
+    # the second forward point is simulate(restart=first) at the new B
+    first, _ = direct(config, A=0.1, B=1.0, mu_t=1.0, mu_f=1.0)
+    second = foilsweep.simulate(
+        A=0.1,
+        B=2.0,
+        mu_t=1.0,
+        mu_f=1.0,
+        periods=3,
+        restart=first,
+        save_every=normalize_config(config)["numerics"]["save_every"],
+    )
+    expected = reduce_trajectory(second, normalize_config(config))
+    np.testing.assert_allclose(float(forward.amplitude.sel(B=2.0)), expected["amplitude"], rtol=1e-12)
+    # the two branches reach B = 2 by different histories, so they differ there (state was carried)
+    assert float(forward.amplitude.sel(B=2.0)) != float(backward.amplitude.sel(B=2.0))
+
+
+def test_initial_states_from_the_linear_model(tmp_path):
+    config = copy.deepcopy(CONFIG)
+    config["grid"] = {"A": [0.05], "B": [1.0], "mu_t": [0.0]}
+    config["store"] = {"shapes": False, "tip": False, "spectrum": False}
+    cubes = {}
+    for initial in ("rest", "paper", "periodic"):
+        cfg = {**config, "name": initial, "initial": initial}
+        cubes[initial] = open_cube(
+            run_sweep(cfg, out=tmp_path / f"{initial}.zarr", scheduler="synchronous", progress=False)
+        ).load()
+        assert (cubes[initial].status.values == 1).all(), cubes[initial].message.values
+    assert "shape_x" not in cubes["rest"] and "tip_y" not in cubes["rest"] and "spectrum" not in cubes["rest"]
+    amplitudes = {k: float(v.amplitude.squeeze()) for k, v in cubes.items()}
+    assert len(set(amplitudes.values())) == 3, amplitudes  # three different starts, three answers
+    from foilsweep import linear
+
+    # from the periodic state the tip amplitude is the linear one from the first period on (mu = 0)
+    assert amplitudes["periodic"] == pytest.approx(linear.periodic_tip_amplitude(0.05, 1.0), rel=0.05)
+    xr.testing.assert_equal(cubes["rest"].A, cubes["paper"].A)
