@@ -1,4 +1,4 @@
-"""Sweeps end to end: cube layout and attributes, failures, resume, refusal, continuation (stand-in points)."""
+"""Sweeps end to end on stand-in points: cube layout, attributes, failures, resume, refusal, continuation."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Sweeps with the real solver: per-point values equal a direct simulate + reduction, on a 2-worker cluster."""
+"""Sweeps with the real solver: each point equals a direct simulate + reduction, also on 2 dask workers."""
 
 from __future__ import annotations
 
