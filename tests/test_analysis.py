@@ -1,4 +1,4 @@
-"""foilsweep.analysis on synthetic trajectories whose period, symmetry, spectrum and means are known exactly."""
+"""foilsweep.analysis on synthetic trajectories whose period, symmetry, spectrum and means are known."""
 
 import numpy as np
 import pytest

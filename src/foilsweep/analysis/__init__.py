@@ -5,6 +5,14 @@ Every function takes a trajectory ``xarray.Dataset`` as returned by :func:`foils
 half of the run), and returns plain numbers, arrays or small named tuples. See ``docs/analysis.md``.
 """
 
+from .boundary_layer import (
+    PAPER_EXPONENTS,
+    ShapeDerivatives,
+    boundary_layer,
+    collapse_metric,
+    rescale_boundary_layer,
+    shape_derivatives,
+)
 from .locomotion import (
     Mean,
     Settledness,
@@ -17,6 +25,7 @@ from .locomotion import (
     wave_speed,
 )
 from .periodicity import Periodicity, periodicity, return_mismatch, stroboscopic, symmetry_mismatch
+from .scaling import PowerLaw, fit_power_law, local_exponents
 from .vibration import (
     Peaks,
     VibrationAmplitude,
@@ -54,4 +63,13 @@ __all__ = [
     "wave_speed",
     "Settledness",
     "settledness",
+    "PowerLaw",
+    "fit_power_law",
+    "local_exponents",
+    "ShapeDerivatives",
+    "shape_derivatives",
+    "boundary_layer",
+    "rescale_boundary_layer",
+    "collapse_metric",
+    "PAPER_EXPONENTS",
 ]

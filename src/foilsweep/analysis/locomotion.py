@@ -196,47 +196,66 @@ class Settledness(NamedTuple):
     window: float
 
 
+def _block_drift(per_period: np.ndarray, N: int) -> float:
+    """Drift per period of a per-period sequence from its N-period block means (exact zero for period N)."""
+    blocks = per_period.size // N
+    if blocks < 2:
+        return float("nan")
+    means = per_period[: blocks * N].reshape(blocks, N).mean(axis=1)
+    return drift_per_period(means) / N
+
+
 def settledness(ds: xr.Dataset, periods=None, rtol: float = 1e-2) -> Settledness:
     """Drift per period of ū, P̄, A_v and the stroboscopic map over the window, and whether the run is steady.
 
-    A measure counts as steady when |drift| times the window length is below ``rtol`` times its scale,
-    i.e. it changes by less than a fraction ``rtol`` across the window.
+    The state's period N is detected first (:func:`periodicity`; N = 1 if not periodic) and each measure's
+    one-period values are averaged over blocks of N periods before the slope is fitted, so a settled
+    period-N orbit has zero drift. A measure counts as steady when |drift| times the window length is below
+    ``rtol`` times its scale, i.e. it changes by less than a fraction ``rtol`` across the window. For a
+    non-periodic state, "steady" means only that no trend is visible above that level.
     """
-    rtol = float(rtol)
+    try:
+        rtol = float(rtol)
+    except (TypeError, ValueError):
+        raise ValueError(f"rtol must be a positive number, got {rtol!r}") from None
     if not np.isfinite(rtol) or rtol <= 0:
         raise ValueError(f"rtol must be a positive number, got {rtol!r}")
     lo, hi = window_bounds(ds, periods)
     length = hi - lo
-    end = free_end(trailing(ds, periods))
-    velocity_scale = float(np.sqrt(np.mean(np.asarray(end.y_t.values) ** 2))) if "y_t" in end else 1.0
-
-    def relative(mean: Mean, floor: float) -> float:
-        return abs(mean.drift) / max(abs(mean.value), rtol * floor, 1e-300)
-
-    speed = relative(mean_speed(ds, periods), velocity_scale) if "x_t" in ds else float("nan")
-    if "power" in ds:
-        p = np.asarray(trailing(ds, periods).power.values, dtype=float)
-        power = relative(mean_power(ds, periods), float(np.sqrt(np.mean(p**2))))
-    else:
-        power = float("nan")
-    va = vibration_amplitude(ds, periods)
-    amp_values = 0.5 * (va.positive - va.negative)
-    amplitude = abs(drift_per_period(amp_values)) / max(va.amplitude, 1e-300)
-    strobe = float("nan")
+    w = trailing(ds, periods)
+    t = np.asarray(w.t.values, dtype=float)
+    end = free_end(w)
+    N = 1
     if "y_t" in ds:
         try:
             N = periodicity(ds, periods).period or 1
         except ValueError:
-            N = 0
-        if N:
-            _, P, scale = stroboscopic(ds, periods)
-            P = P / scale
-            slopes = [
-                np.max(np.abs(np.polyfit(np.arange(P[r::N].shape[0]) * N, P[r::N], 1)[0]))
-                for r in range(N)
-                if P[r::N].shape[0] >= 2
-            ]
-            strobe = float(max(slopes)) if slopes else float("nan")
+            N = 1
+
+    def relative(signal: np.ndarray, floor: float) -> float:
+        value = _trapezoid_mean(t, signal)
+        drift = _block_drift(period_means(t, signal, lo), N)
+        return abs(drift) / max(abs(value), rtol * floor, 1e-300)
+
+    velocity_scale = float(np.sqrt(np.mean(np.asarray(end.y_t.values) ** 2))) if "y_t" in end else 1.0
+    speed = relative(_space_mean_x_t(w), velocity_scale) if "x_t" in ds else float("nan")
+    if "power" in ds:
+        p = np.asarray(w.power.values, dtype=float)
+        power = relative(p, float(np.sqrt(np.mean(p**2))))
+    else:
+        power = float("nan")
+    va = vibration_amplitude(ds, periods)
+    amplitude = abs(_block_drift(0.5 * (va.positive - va.negative), N)) / max(va.amplitude, 1e-300)
+    strobe = float("nan")
+    if "y_t" in ds:
+        _, P, scale = stroboscopic(ds, periods)
+        P = P / scale
+        slopes = [
+            np.max(np.abs(np.polyfit(np.arange(P[r::N].shape[0]) * N, P[r::N], 1)[0]))
+            for r in range(N)
+            if P[r::N].shape[0] >= 2
+        ]
+        strobe = float(max(slopes)) if slopes else float("nan")
     drifts = np.array([speed, power, amplitude, strobe])
     defined = drifts[np.isfinite(drifts)]
     steady = bool(np.all(defined * length < rtol)) if defined.size else False

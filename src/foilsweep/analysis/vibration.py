@@ -53,16 +53,23 @@ def _period_segments(t: np.ndarray, lo: float) -> list[np.ndarray]:
     return segments
 
 
-def _refined_extremum(y: np.ndarray, i: int, sign: float) -> float:
-    """Value at a discrete extremum refined by the parabola through it and its two neighbours."""
+def _refined_extremum(y: np.ndarray, i: int, sign: float, first: int, last: int) -> float:
+    """Value at a discrete extremum refined by the parabola through it and its two neighbours.
+
+    The vertex is kept inside the segment [first, last] (sample indices): at a segment end the extreme of
+    the segment is the end sample itself unless the parabola's vertex lies inward.
+    """
     if i <= 0 or i >= y.size - 1:
         return float(y[i])
     ym, y0, yp = y[i - 1], y[i], y[i + 1]
     curv = ym - 2 * y0 + yp
     if sign * curv >= 0:  # not a strict extremum of the parabola (flat or wrong way): keep the sample
         return float(y0)
-    delta = np.clip(0.5 * (ym - yp) / curv, -1.0, 1.0)
-    return float(y0 - 0.25 * (ym - yp) * delta)
+    delta = 0.5 * (ym - yp) / curv
+    lo = 0.0 if i == first else -1.0
+    hi = 0.0 if i == last else 1.0
+    delta = float(np.clip(delta, lo, hi))
+    return float(y0 - 0.5 * (ym - yp) * delta + 0.5 * curv * delta**2)
 
 
 def vibration_amplitude(ds: xr.Dataset, periods=None) -> VibrationAmplitude:
@@ -89,8 +96,8 @@ def vibration_amplitude(ds: xr.Dataset, periods=None) -> VibrationAmplitude:
     segs = _period_segments(t, lo)
     if not segs:
         raise ValueError(f"periods={periods!r}: the window must hold at least one whole heave period")
-    pos = np.array([_refined_extremum(y, int(idx[np.argmax(y[idx])]), 1.0) for idx in segs])
-    neg = np.array([_refined_extremum(y, int(idx[np.argmin(y[idx])]), -1.0) for idx in segs])
+    pos = np.array([_refined_extremum(y, int(i[np.argmax(y[i])]), 1.0, int(i[0]), int(i[-1])) for i in segs])
+    neg = np.array([_refined_extremum(y, int(i[np.argmin(y[i])]), -1.0, int(i[0]), int(i[-1])) for i in segs])
     return VibrationAmplitude(pos, neg, float(np.mean(0.5 * (pos - neg))))
 
 
