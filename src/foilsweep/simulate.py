@@ -230,14 +230,18 @@ def simulate(
         _initial_jacobian(hist_pos, hist_vel, hist_z, nhist, H, free, A, B, mu_t, mu_f, eps, dt, t_start)
 
     nsave_total = (k_start + nsteps) // save_every - k_start // save_every
-    fields = np.empty((nsave_total, 6, n + 1))
-    scalars = np.empty((nsave_total, stepper.N_SCALARS))
-    ints = np.empty((nsave_total, stepper.N_INTS), dtype=np.int64)
+    # one allocation for everything saved (row 0 is the initial state of a fresh run): no copies later
+    extra = 0 if first is None else 1
+    fields = np.empty((nsave_total + extra, 6, n + 1))
+    scalars = np.empty((nsave_total + extra, stepper.N_SCALARS))
+    ints = np.zeros((nsave_total + extra, stepper.N_INTS), dtype=np.int64)
+    if first is not None:
+        fields[0], scalars[0] = first
     report = np.zeros(5)
     # a few calls so that progress can be shown and Ctrl-C honoured; never Python per step
     chunk = max(steps_per_period, (nsteps // 20) // steps_per_period * steps_per_period)
     done = 0
-    isave = 0
+    isave = extra
     t_end = t_start + nsteps * dt
     while done < nsteps:
         todo = min(chunk, nsteps - done)
@@ -270,9 +274,6 @@ def simulate(
     k_saved = (np.arange(k_start // save_every + 1, (k_start + nsteps) // save_every + 1)) * save_every
     t = k_saved / steps_per_period
     if first is not None:
-        fields = np.concatenate([first[0][None], fields])
-        scalars = np.concatenate([first[1][None], scalars])
-        ints = np.concatenate([np.zeros((1, stepper.N_INTS), dtype=np.int64), ints])
         t = np.concatenate([[0.0], t])
     attrs = {
         "A": A, "B": B, "mu_t": mu_t, "mu_f": mu_f, "base": base, "n": n,

@@ -1,0 +1,128 @@
+"""Kernel speed: time per step, residual evaluations and iterations per step, compile time, memory,
+and the same steps done by a plain-numpy residual with scipy.optimize.root(method="broyden1").
+
+Run:  .venv/bin/python benchmarks/kernel.py [--periods P] [--case fixed|free]
+Prints a table; nothing is asserted (timings belong here, not in the tests).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent / "tests"))  # the plain-numpy oracle lives with the tests
+
+CASES = {
+    "fixed": dict(A=0.1, B=1.0, mu_t=1.0, base="fixed"),
+    "free": dict(A=0.1, B=10.0, mu_t=100.0, mu_f=0.01, base="free"),
+}
+
+
+def compile_time() -> float:
+    """Seconds for import + first call with an empty numba cache, in a fresh process."""
+    with tempfile.TemporaryDirectory() as cache:
+        code = (
+            "import time; t0 = time.perf_counter(); import foilsweep; "
+            "foilsweep.simulate(A=0.1, B=1.0, mu_t=1.0, n=16, steps_per_period=50, periods=0.02); "
+            "print(time.perf_counter() - t0)"
+        )
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)  # an empty cache: everything compiles
+        out = subprocess.run(
+            [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+        )
+        return float(out.stdout.strip().splitlines()[-1])
+
+
+def peak_memory_mb(periods: int, n: int) -> float:
+    """Peak RSS growth (MB) of a long run over the interpreter with everything imported, and Dataset size."""
+    code = (
+        "import resource, foilsweep; foilsweep.simulate(A=0.1, B=1.0, mu_t=1.0, n=16, periods=0.1); "
+        "base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss; "
+        f"ds = foilsweep.simulate(A=0.1, B=1.0, mu_t=1.0, n={n}, periods={periods}); "
+        "peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss; "
+        "print(base / 1024, (peak - base) / 1024, ds.nbytes / 2**20)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return tuple(float(v) for v in out.stdout.split())
+
+
+def compiled(case: dict, n: int, periods: float):
+    import foilsweep
+
+    foilsweep.simulate(**case, n=n, periods=0.05)  # compile / load cache
+    t0 = time.perf_counter()
+    ds = foilsweep.simulate(**case, n=n, periods=periods, save_every=1)
+    elapsed = time.perf_counter() - t0
+    steps = ds.sizes["t"] - 1
+    return ds, elapsed / steps, float(ds.iterations[1:].mean()), float(ds.residual_evaluations[1:].mean())
+
+
+def scipy_path(case: dict, ds, steps: int):
+    """Continue ``ds`` by ``steps`` BDF2 steps, each solved by scipy's broyden1 on the numpy residual."""
+    from scipy.optimize import root
+
+    import naive
+
+    free = case["base"] == "free"
+    dt = ds.attrs["dt"]
+    n = ds.attrs["n"]
+    pos = ds["restart_position"].values  # [level, x|y, node]
+    vel = ds["restart_velocity"].values
+    pos_hist = [pos[0, 0] + 1j * pos[0, 1], pos[1, 0] + 1j * pos[1, 1]]
+    vel_hist = [vel[0, 0] + 1j * vel[0, 1], vel[1, 0] + 1j * vel[1, 1]]
+    z_hist = [ds["restart_unknowns"].values[i] for i in range(3)]
+    t = ds.attrs["restart_t"]
+    mu_f = case.get("mu_f", case["mu_t"])
+    eps = ds.attrs["friction_eps_absolute"]
+    nev = 0
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        t += dt
+        guess = 3 * z_hist[0] - 3 * z_hist[1] + z_hist[2]
+
+        def fun(z, t=t, pos_hist=pos_hist, vel_hist=vel_hist):
+            nonlocal nev
+            nev += 1
+            return naive.residual(
+                z, free, case["A"], case["B"], case["mu_t"], mu_f, eps, t, pos_hist, vel_hist, dt
+            )[0]
+
+        sol = root(fun, guess, method="broyden1", options={"fatol": 1e-9 * n, "maxiter": 200})
+        F, fields = naive.residual(
+            sol.x, free, case["A"], case["B"], case["mu_t"], mu_f, eps, t, pos_hist, vel_hist, dt
+        )
+        pos_hist = [fields["zeta"], pos_hist[0]]
+        vel_hist = [fields["v"], vel_hist[0]]
+        z_hist = [sol.x, z_hist[0], z_hist[1]]
+    return (time.perf_counter() - t0) / steps, nev / steps
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--periods", type=float, default=5.0, help="periods timed per n (default 5)")
+    ap.add_argument("--case", choices=CASES, default="fixed")
+    ap.add_argument("--scipy-steps", type=int, default=20)
+    args = ap.parse_args()
+    case = CASES[args.case]
+    print(f"case: {case}, steps_per_period=400 (defaults otherwise)")
+    print(f"numba compile + import, empty cache: {compile_time():.1f} s")
+    print(f"{'n':>4} {'us/step':>9} {'iter/step':>9} {'eval/step':>9} {'s/period':>9} {'scipy us/step':>13} "
+          f"{'scipy eval/step':>15} {'speed-up':>9}")  # fmt: skip
+    for n in (32, 64, 128):
+        ds, per_step, iters, nev = compiled(case, n, args.periods)
+        scipy_step, scipy_nev = scipy_path(case, ds, args.scipy_steps)
+        print(f"{n:>4} {per_step * 1e6:>9.1f} {iters:>9.2f} {nev:>9.2f} {per_step * 400:>9.4f} "
+              f"{scipy_step * 1e6:>13.0f} {scipy_nev:>15.1f} {scipy_step / per_step:>9.0f}")  # fmt: skip
+    base, growth, nbytes = peak_memory_mb(200, 64)
+    print(f"200 periods at n=64, default save_every: memory growth {growth:.0f} MB over the {base:.0f} MB "
+          f"of the loaded interpreter (Dataset {nbytes:.0f} MB)")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
