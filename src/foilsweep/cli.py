@@ -30,6 +30,19 @@ def _parser() -> argparse.ArgumentParser:
         "--scheduler",
         help="address of a running dask scheduler (tcp://host:8786), or 'synchronous' to run in this process",
     )
+    sweep.add_argument(
+        "--slurm",
+        type=int,
+        metavar="JOBS",
+        help="run on SLURM through dask-jobqueue with JOBS single-core worker jobs",
+    )
+    sweep.add_argument(
+        "--slurm-option",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a dask_jobqueue.SLURMCluster option (queue=short, account=x, walltime=02:00:00)",
+    )
     sweep.add_argument("--overwrite", action="store_true", help="replace a cube made from another config")
     sweep.add_argument("--strict", action="store_true", help="exit with status 1 if any point failed")
     sweep.add_argument("--dry-run", action="store_true", help="print the grid size and estimated cost only")
@@ -50,6 +63,40 @@ def _load_hook(spec: str):
     if not name:
         raise ValueError(f"--point-function must be module:function, got {spec!r}")
     return getattr(importlib.import_module(module), name)
+
+
+def _slurm_options(pairs: list[str]) -> dict:
+    import yaml
+
+    options = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep or not key:
+            raise ValueError(f"--slurm-option must be KEY=VALUE, got {pair!r}")
+        options[key.strip()] = yaml.safe_load(value)
+    return options
+
+
+def _run_on_slurm(args, hook) -> None:
+    from dask.distributed import Client
+
+    from foilsweep.sweep import run_sweep
+    from foilsweep.sweep.slurm import slurm_cluster
+
+    cluster = slurm_cluster(jobs=args.slurm, **_slurm_options(args.slurm_option))
+    try:
+        with Client(cluster) as client:
+            run_sweep(
+                args.config,
+                out=args.out,
+                overwrite=args.overwrite,
+                strict=args.strict,
+                progress=not args.no_progress,
+                client=client,
+                point_function=hook,
+            )
+    finally:
+        cluster.close()
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -77,6 +124,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(describe_plan(sweep.plan_sweep(args.config, out=args.out, workers=args.workers)))
             return EXIT_OK
         hook = _load_hook(args.point_function) if args.point_function else None
+        if args.slurm:
+            sweep.load_config(args.config)  # refuse a bad config before submitting any job
+            _run_on_slurm(args, hook)
+            return EXIT_OK
         sweep.run_sweep(
             args.config,
             out=args.out,

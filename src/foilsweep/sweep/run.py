@@ -305,13 +305,10 @@ def run_sweep(
     mode = _prepare(out, config, grid, overwrite)
     status = read_status(out)
     finished = int(np.count_nonzero(status != PENDING))
-    bar = Progress(
-        grid.size, skipped=finished, failed=int(np.count_nonzero(status == FAILED)), enabled=progress
-    )
     writer = CubeWriter(out, config, grid)
     pf = point_function or simulate_point
     new_failures: list[dict] = []
-    cluster = own_client = None
+    cluster = own_client = bar = None
     try:
         if finished < grid.size:
             if scheduler == "synchronous" and client is None:
@@ -322,6 +319,10 @@ def run_sweep(
                 if client is None:
                     own_client, cluster = _client(workers, scheduler)
                 records = _run_distributed(client or own_client, pf, grid, config, status)
+            # Started once the cluster is up, so that the rate and ETA measure points, not start-up.
+            bar = Progress(
+                grid.size, skipped=finished, failed=int(np.count_nonzero(status == FAILED)), enabled=progress
+            )
             for record in records:
                 try:
                     writer.write(record["index"], record["status"], record["values"])
@@ -333,7 +334,8 @@ def run_sweep(
                     new_failures.append(record)
                 bar.update(failed=record["status"] == FAILED)
     finally:
-        bar.close()
+        if bar is not None:
+            bar.close()
         if own_client is not None:
             own_client.close()
         if cluster is not None:
