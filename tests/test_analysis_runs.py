@@ -1,0 +1,63 @@
+"""foilsweep.analysis on real trajectories from foilsweep.simulate (short runs, coarse numerics)."""
+
+import numpy as np
+import pytest
+
+import foilsweep
+from foilsweep import analysis, linear
+
+N = 32
+
+
+@pytest.fixture(scope="module")
+def linear_periodic_run():
+    A, B = 0.01, 1.0
+    s = np.linspace(0, 1, N + 1)
+    kappa0, kappa_t0 = linear.periodic_initial_curvature(A, B, s)
+    return foilsweep.simulate(
+        A=A, B=B, mu_t=0.0, mu_f=0.0, base="fixed", periods=6, n=N, steps_per_period=200,
+        kappa0=kappa0, kappa_t0=kappa_t0,
+    )  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def free_run():
+    return foilsweep.simulate(
+        A=0.1, B=10.0, mu_t=100.0, mu_f=0.01, base="free", periods=5, n=N, steps_per_period=200
+    )
+
+
+def test_linear_periodic_run_is_symmetric_period_one(linear_periodic_run):
+    # mu = 0 leaves the free modes the start-up excites undamped; at n = 32 they are a few 1e-3 of the motion,
+    # so the tolerance is 1e-2 (the solver's own test asks the amplitude to 1 %).
+    result = analysis.periodicity(linear_periodic_run, periods=6, rtol=1e-2)
+    assert (result.period, result.symmetric) == (1, True)
+    va = analysis.vibration_amplitude(linear_periodic_run, periods=6)
+    assert va.amplitude == pytest.approx(linear.periodic_tip_amplitude(0.01, 1.0), rel=1e-2)
+    freq, amp = analysis.spectrum(linear_periodic_run, periods=6)
+    assert freq[np.argmax(amp[1:]) + 1] == pytest.approx(1.0)  # the heave frequency dominates
+
+
+def test_free_run_at_large_mu_t_locomotes_left_with_travelling_wave(free_run):
+    u = analysis.mean_speed(free_run, periods=2)
+    assert u.value < 0
+    assert u.drift < 0  # still speeding up: mu_f = 0.01 settles over hundreds of periods
+    wave = analysis.wave_speed(free_run, periods=2)
+    assert wave.speed > 0  # toward the free end, in the frame of the leading edge
+    assert wave.straightness < 0.05  # nearly straight contours away from the leading edge
+    assert wave.speed >= abs(u.value)  # the body slips behind its wave (that is what makes thrust)
+    p = analysis.mean_power(free_run, periods=2)
+    assert p.value > 0  # the heave does work on average
+    le = analysis.leading_edge(free_run, periods=2, recentre=True)
+    assert np.max(np.abs(le.x.values)) < 0.5 * abs(u.value)  # recentred path stays near its start
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="solver gives wave speed about 1.6 |u| after 5 periods (and later), not ~|u| as the paper's "
+    "travelling-wave analysis assumes; recorded for the lead",
+)
+def test_free_run_wave_speed_close_to_mean_speed(free_run):
+    u = analysis.mean_speed(free_run, periods=2)
+    wave = analysis.wave_speed(free_run, periods=2)
+    assert wave.speed == pytest.approx(abs(u.value), rel=0.25)
