@@ -61,3 +61,18 @@ def test_free_run_wave_speed_close_to_mean_speed(free_run):
     u = analysis.mean_speed(free_run, periods=2)
     wave = analysis.wave_speed(free_run, periods=2)
     assert wave.speed == pytest.approx(abs(u.value), rel=0.25)
+
+
+def test_boundary_layer_of_real_run_uses_consistent_curvature(free_run):
+    # the kernel's kappa and the curvature of its (x, y) shape must agree (same sign convention), so the
+    # default source is the more accurate kappa; the clamped leading edge has zero slope
+    profile = analysis.boundary_layer(free_run)
+    assert profile.attrs["source"] == "kappa"
+    from_shape = analysis.boundary_layer(free_run, source="shape")
+    scale = float(np.max(np.abs(profile.y_x)))
+    np.testing.assert_allclose(from_shape.y_x, profile.y_x, atol=1e-3 * scale)
+    assert abs(float(profile.y_x[0])) < 1e-3 * scale
+    assert float(profile.xi[0]) == 0.0 and float(profile.xi[-1]) > 0.9
+    info = analysis.protocol(free_run, periods=2)
+    assert info["window"] == pytest.approx((3.0, 5.0))
+    assert info["n"] == N and info["steps_per_period"] == 200

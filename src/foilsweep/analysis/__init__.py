@@ -34,7 +34,7 @@ from .vibration import (
     spectrum,
     vibration_amplitude,
 )
-from .window import free_end, leading_edge, samples_per_period, trailing, values_at, window_bounds
+from .window import free_end, leading_edge, protocol, samples_per_period, trailing, values_at, window_bounds
 
 __all__ = [
     "free_end",
@@ -43,6 +43,7 @@ __all__ = [
     "samples_per_period",
     "values_at",
     "window_bounds",
+    "protocol",
     "Periodicity",
     "periodicity",
     "return_mismatch",

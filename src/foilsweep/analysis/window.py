@@ -13,7 +13,15 @@ import numpy as np
 import xarray as xr
 from scipy.interpolate import CubicSpline
 
-__all__ = ["free_end", "leading_edge", "trailing", "samples_per_period", "values_at", "window_bounds"]
+__all__ = [
+    "free_end",
+    "leading_edge",
+    "trailing",
+    "samples_per_period",
+    "values_at",
+    "window_bounds",
+    "protocol",
+]
 
 # Saved times are multiples of dt * save_every accumulated in floating point; treat times closer than this
 # fraction of a sample spacing as equal.
@@ -169,3 +177,26 @@ def values_at(da: xr.DataArray, times) -> np.ndarray:
     if np.all(np.abs(t[idx] - times) <= _TIME_TOL * h):
         return values[idx]
     return CubicSpline(t, values, axis=0)(times)
+
+
+def protocol(ds: xr.Dataset, periods=None) -> dict:
+    """The protocol a number comes from: run length, analysed window and numerics, for figure captions.
+
+    Returns a dict with ``t_start``, ``t_end``, ``periods_simulated`` (t_end - t_start of this Dataset, or
+    the ``periods`` attribute if present), ``window`` (t_lo, t_end), ``window_periods``, ``n``,
+    ``steps_per_period``, ``save_every`` and ``samples_per_period``.
+    """
+    lo, hi = window_bounds(ds, periods)
+    t = np.asarray(ds.t.values, dtype=float)
+    attrs = ds.attrs
+    return {
+        "t_start": float(attrs.get("t_start", t[0])),
+        "t_end": float(t[-1]),
+        "periods_simulated": float(attrs.get("periods", t[-1] - t[0])),
+        "window": (lo, hi),
+        "window_periods": hi - lo,
+        "n": int(attrs["n"]) if "n" in attrs else ds.sizes.get("s", 0) - 1,
+        "steps_per_period": attrs.get("steps_per_period"),
+        "save_every": attrs.get("save_every"),
+        "samples_per_period": samples_per_period(ds),
+    }
