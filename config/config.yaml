@@ -1,0 +1,109 @@
+# foilsweep workflow: the quick profile (every figure, coarse grids and short runs; minutes on 2 cores).
+# Paper resolution: --configfile config/paper.yaml; CI: --configfile config/ci.yaml. Keys: docs/workflow.md.
+# Defaults of workflows/schemas/config.schema.yaml are repeated here on purpose (remote jobs do not see them).
+
+profile: quick
+
+figures: [lincomp, lmcompA, periodiag, FreqMu1A0.3, periodorbit, periodiagA, resonancemu, resonanceA,
+          SwimBvsMut, SwimMode, mutscaling, boundarylayer, SwimBvsA, SwimModeA]
+
+dask:
+  scheduler: null        # null: local cluster per sweep job; tcp://host:8786: a running scheduler; synchronous
+  workers: 2
+
+fits:
+  mu_t_min: 10.0
+  boundary_layer_xi_max: 2.0
+  boundary_layer_phase: 0
+  resonance_modes: 3
+
+cost:
+  print: true
+  scale: 1.0
+
+slurm:
+  mem_mb_per_worker: 1000
+  runtime_margin: 2.0
+  min_runtime: 10
+
+profiles:
+  quick:
+    description: >
+      Coarse grids, short runs, n = 32 and 200 steps a period: the qualitative physics (resonance peaks,
+      periodic -> chaotic, the mu_t trends) in a few minutes. Not converged in run length for mu_f = 0.01.
+    defaults:
+      numerics: {n: 32, steps_per_period: 200}
+    sweeps:
+      lincomp:
+        numerics: {n: 64, steps_per_period: 400}   # 20 periods: cheap at the accurate default
+      lmcompA:
+        periods: 20
+        window: 20
+        numerics: {n: 64, steps_per_period: 400}
+      periodiag:
+        grid:
+          B: {start: 0.15, stop: 2.0, num: 8}
+          mu_t: {start: 0.1, stop: 30.0, num: 7}
+        periods: 100
+        window: 40
+      periodiagA:
+        grid:
+          A: {start: 0.05, stop: 0.6, num: 7}
+          mu_t: {start: 0.1, stop: 30.0, num: 7}
+        periods: 100
+        window: 40
+      bifurcation_mu1:
+        grid:
+          B: {num: 17}
+        periods: 100
+        window: 50
+      periodorbit:
+        periods: 100
+        window: 50
+        store: {phases: 12}
+      resonance_mu:
+        grid:
+          B: {start: 0.006, stop: 10.0, num: 32}
+        periods: 50
+        window: 10
+      resonance_modes:
+        periods: 50
+        window: 10
+      resonance_A:
+        grid:
+          B: {start: 0.006, stop: 10.0, num: 20}
+        periods: 30
+        window: 10
+      resonance_A_zoom:
+        grid:
+          B: {start: 2.6, stop: 3.6, num: 11}      # steps of 0.1: B = 3.0 and 3.1 bracket the paper's 3.05
+        periods: 30
+        window: 10
+      swim_mu_t:
+        grid:
+          B: {start: 0.1, stop: 100.0, num: 13}
+        periods: 80
+        window: 20
+      swim_modes:
+        periods: 80
+        window: 20
+        store: {phases: 16}
+      mut_scaling:
+        grid:
+          mu_t: {start: 1.0, stop: 1000.0, num: 7}
+        periods: 80
+        window: 20
+      boundary_layer:
+        grid:
+          mu_t: [10.0, 30.0, 100.0, 300.0]
+        numerics: {n: 64, steps_per_period: 400}
+        periods: 80
+        window: 20
+      swim_A:
+        grid:
+          B: {start: 0.1, stop: 100.0, num: 12}
+        periods: 60
+        window: 20
+      swim_modes_A:
+        periods: 80
+        window: 20

@@ -1,0 +1,79 @@
+# Shared set-up of the workflow: config validation, the paths module, profiles and the cost estimate.
+
+import json
+import sys
+from pathlib import Path
+
+from snakemake.utils import validate
+
+sys.path.insert(0, str(Path(workflow.basedir) / "workflows" / "lib"))
+
+import paths  # noqa: E402
+import profiles  # noqa: E402
+
+validate(config, schema="schemas/config.schema.yaml", set_default=True)
+
+PYTHON = sys.executable
+SCRIPTS = str(Path(workflow.basedir) / "workflows" / "scripts")
+SWEEPS = paths.all_sweeps()
+FIGURES = list(config.get("figures") or paths.FIGURE_INPUTS)
+
+_problems = profiles.check_profile(config, SWEEPS)
+_problems += [f"{paths.sweep_source(s)}: missing" for s in SWEEPS if not Path(paths.sweep_source(s)).exists()]
+if _problems:
+    raise ValueError("invalid workflow config:\n  " + "\n  ".join(_problems))
+
+_EFFECTIVE = {s: profiles.effective_sweep(config, s, paths.sweep_source(s)) for s in SWEEPS}
+
+
+def effective_sweep(sweep):
+    """The sweep config the cube is built from under the active profile (a dict)."""
+    return _EFFECTIVE[sweep]
+
+
+def _plans():
+    from foilsweep.sweep import plan_sweep
+
+    out = {}
+    for sweep in SWEEPS:
+        # out= points nowhere so the estimate is of a fresh run, whatever is on disk
+        plan = plan_sweep(dict(_EFFECTIVE[sweep]), out="/nonexistent/foilsweep-plan.zarr",
+                          workers=config["dask"]["workers"])
+        out[sweep] = plan
+    return out
+
+
+PLANS = _plans()
+
+
+def core_seconds(sweep):
+    return PLANS[sweep]["core_seconds"] * config["cost"]["scale"]
+
+
+def wall_minutes(sweep):
+    plan = PLANS[sweep]
+    return plan["wall_seconds"] * config["cost"]["scale"] / 60.0
+
+
+if config["cost"]["print"]:
+    _total = sum(core_seconds(s) for s in SWEEPS)
+    print(f"foilsweep profile {config['profile']!r}: {len(SWEEPS)} sweeps, "
+          f"{sum(PLANS[s]['simulations'] for s in SWEEPS)} simulations, estimated {_total / 3600:.3g} "
+          f"core-hours (about {_total / 60 / config['dask']['workers']:.3g} min on "
+          f"{config['dask']['workers']} workers)", file=sys.stderr)
+    for _s in SWEEPS:
+        _p = PLANS[_s]
+        print(f"  {_s:18s} {_p['points']:6d} points x {_p['protocol_periods']:4d} periods "
+              f"n={_p['numerics']['n']:<4d} {core_seconds(_s):9.0f} core-s", file=sys.stderr)
+
+
+def figure_files():
+    return [paths.figure(label, ext) for label in FIGURES for ext in paths.FIGURE_EXTENSIONS]
+
+
+def sweep_exec_args():
+    """The sweep CLI's execution options from config.dask."""
+    scheduler = config["dask"].get("scheduler")
+    if scheduler:
+        return f"--scheduler {scheduler}"
+    return "--workers {threads}"

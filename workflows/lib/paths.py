@@ -1,0 +1,85 @@
+"""Every file name of the workflow in one place (the showyourwork habit): rules and scripts import it."""
+
+from __future__ import annotations
+
+RESULTS = "results"
+SWEEP_SOURCES = "config/sweeps"
+
+
+def sweep_source(sweep: str) -> str:
+    """The sweep's own YAML (paper resolution), before the profile's overrides."""
+    return f"{SWEEP_SOURCES}/{sweep}.yaml"
+
+
+def sweep_config(sweep: str) -> str:
+    """The effective sweep YAML the cube is built from: source + profile defaults + profile overrides."""
+    return f"{RESULTS}/configs/{sweep}.yaml"
+
+
+def cube(sweep: str) -> str:
+    return f"{RESULTS}/cubes/{sweep}.zarr"
+
+
+def partial_cubes() -> str:
+    """Where unfinished cubes live (outside snakemake's outputs, so an interrupted sweep resumes)."""
+    return f"{RESULTS}/cubes/.partial"
+
+
+def fit(name: str) -> str:
+    return f"{RESULTS}/fits/{name}.json"
+
+
+def figure(label: str, ext: str) -> str:
+    return f"{RESULTS}/figures/{label}.{ext}"
+
+
+def log(rule: str, name: str) -> str:
+    return f"{RESULTS}/logs/{rule}/{name}.log"
+
+
+REPORT = f"{RESULTS}/report.md"
+CLAIMS = "workflows/report/claims.yaml"
+FIGURE_EXTENSIONS = ("pdf", "png")
+
+# Figure label (FIGURES.md, without "fig:") -> keyword of its plotting function -> cube (or list of cubes).
+FIGURE_INPUTS: dict[str, dict[str, str | list[str]]] = {
+    "lincomp": {"source": "lincomp"},
+    "lmcompA": {"sources": "lmcompA"},
+    "periodiag": {"cube": "periodiag"},
+    "FreqMu1A0.3": {"cube": "bifurcation_mu1"},
+    "periodorbit": {"cube": "periodorbit"},
+    "periodiagA": {"cube": "periodiagA"},
+    "resonancemu": {"cube": "resonance_mu", "modes_cube": "resonance_modes"},
+    "resonanceA": {"cube": "resonance_A", "zoom_cube": "resonance_A_zoom"},
+    "SwimBvsMut": {"cube": "swim_mu_t"},
+    "SwimMode": {"cube": "swim_modes"},
+    "mutscaling": {"cube": "mut_scaling"},
+    "boundarylayer": {"cube": "boundary_layer"},
+    "SwimBvsA": {"cube": "swim_A"},
+    "SwimModeA": {"cube": "swim_modes_A"},
+}
+
+# Fit name -> keyword -> cube. Each fit writes fit(name) with the numbers the report compares to the paper.
+FIT_INPUTS: dict[str, dict[str, str]] = {
+    "lincomp": {"cube": "lincomp"},
+    "resonance": {"cube": "resonance_mu"},
+    "bistability": {"cube": "resonance_A_zoom"},
+    "swimming": {"cube": "swim_mu_t"},
+    "scaling": {"cube": "mut_scaling"},
+    "boundary_layer": {"cube": "boundary_layer"},
+}
+
+
+def figure_cubes(label: str) -> list[str]:
+    """The cubes a figure reads, flattened."""
+    out: list[str] = []
+    for value in FIGURE_INPUTS[label].values():
+        out += [value] if isinstance(value, str) else list(value)
+    return out
+
+
+def all_sweeps() -> list[str]:
+    """Every cube behind the figures and fits (each has config/sweeps/<name>.yaml)."""
+    names = {c for label in FIGURE_INPUTS for c in figure_cubes(label)}
+    names |= {c for inputs in FIT_INPUTS.values() for c in inputs.values()}
+    return sorted(names)

@@ -1,0 +1,22 @@
+# figures + fits -> results/report.md: each figure beside the paper's claim, each number beside the paper's.
+
+
+rule report:
+    input:
+        figures=figure_files(),
+        fits=[paths.fit(name) for name in paths.FIT_INPUTS],
+        cubes=[paths.cube(s) for s in SWEEPS],
+        claims=paths.CLAIMS,
+    output:
+        paths.REPORT,
+    log:
+        paths.log("report", "report"),
+    params:
+        python=PYTHON,
+        script=f"{SCRIPTS}/report.py",
+        figures=" ".join(FIGURES),
+        profile=config["profile"],
+    localrule: True
+    shell:
+        "{params.python} {params.script} --claims {input.claims} --profile {params.profile}"
+        " --figures {params.figures} --fits {input.fits} --cubes {input.cubes} --out {output} > {log} 2>&1"

@@ -1,0 +1,365 @@
+"""Fits of the workflow: turn cubes into the numbers the report compares with the paper's (one JSON each).
+
+Usage: fit.py NAME key=CUBE ... --out results/fits/NAME.json [--options JSON]
+
+Every quantity carries the paper's value and how it is compared (``within`` a tolerance, ``below`` or
+``above`` it), so the report only has to print and mark. Nothing here is tuned to reach the paper's numbers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+import foilsweep
+from foilsweep import linear
+from foilsweep.figures import (
+    boundary_layer_curves,
+    boundary_layer_fits,
+    linear_solution,
+    scaling_fits,
+    tip_series,
+)
+from foilsweep.figures._common import branch_names, by_branch, converged, fmt, only, values
+from foilsweep.figures.derived import log_peaks, nearest_peak
+
+
+def quantity(
+    key, label, value, paper=None, check=None, tolerance=None, interval=None, paper_text=None, note=None
+) -> dict:
+    """One fitted number with the paper's value and the comparison that decides pass / differs."""
+    value = float(value) if value is not None else float("nan")
+    return dict(
+        key=key,
+        label=label,
+        value=value,
+        interval=interval,
+        paper=paper,
+        check=check,
+        tolerance=tolerance,
+        paper_text=paper_text,
+        note=note,
+    )
+
+
+def fit_lincomp(cube, options) -> list[dict]:
+    run = tip_series(cube)[0]
+    exact = linear_solution(run["A"], run["B"], run["initial"]).tip(run["t"])
+    error = float(np.max(np.abs(run["y"] - exact)) / np.max(np.abs(exact)))
+    return [
+        quantity(
+            "lincomp.max_error",
+            "max |y(1,t) - y_linear(1,t)| / max |y_linear| over the run",
+            error,
+            paper=0.03,
+            check="below",
+            paper_text="agrees with the linear solution (about 1 % nonlinear departure at A = 0.01)",
+        )
+    ]
+
+
+def fit_resonance(cube, options) -> list[dict]:
+    cube = only(cube, keep=("B", "mu_t"))
+    modes = int(options.get("resonance_modes", 3))
+    linear_B = linear.resonant_B(modes)
+    B = values(cube, "B")
+    out, found = [], {}
+    for mu in values(cube, "mu_t"):
+        part = cube.sel(mu_t=mu)
+        a = part["amplitude"].values.astype(float)
+        a[~converged(part).values] = np.nan
+        peaks = log_peaks(B, a)
+        for i, target in enumerate(linear_B, start=1):
+            if not (B.min() <= target <= B.max()):
+                continue
+            peak = nearest_peak(peaks, target)
+            note = None
+            if peak is None:
+                # no peak near this resonance (damped away or unresolved): report the grid point closest
+                # to B_i with a note, so the number stays finite and the mark says "differs"
+                j = int(np.argmin(np.abs(np.log(B / target))))
+                peak, note = dict(B=float(B[j]), edge=True), "no resolved peak near B_i; grid value"
+            elif peak["edge"]:
+                note = "peak at the grid edge (not resolved)"
+            found[(mu, i)] = peak["B"]
+            out.append(
+                quantity(
+                    f"resonance.mu{fmt(mu)}.mode{i}",
+                    f"resonant B, mode {i}, mu = {fmt(mu)}",
+                    peak["B"],
+                    paper=float(target),
+                    check="within_relative",
+                    tolerance=0.3,
+                    paper_text=f"near the linear B_{i} = 4 pi^2 / omega_{i}^4 = {target:.4g}",
+                    note=note,
+                )
+            )
+    mus = values(cube, "mu_t")
+    if mus.size > 1:
+        lo, hi = mus.min(), mus.max()
+        for i in range(1, modes + 1):
+            if (lo, i) in found and (hi, i) in found:
+                ratio = found[(hi, i)] / found[(lo, i)]
+                if i == 1:
+                    out.append(
+                        quantity(
+                            f"resonance.shift.mode{i}",
+                            f"B_peak(mu={fmt(hi)}) / B_peak(mu={fmt(lo)}), mode {i}",
+                            ratio,
+                            paper=1.05,
+                            check="below",
+                            paper_text="the first resonance does not shift right with mu",
+                        )
+                    )
+                else:
+                    out.append(
+                        quantity(
+                            f"resonance.shift.mode{i}",
+                            f"B_peak(mu={fmt(hi)}) / B_peak(mu={fmt(lo)}), mode {i}",
+                            ratio,
+                            paper=1.0,
+                            check="above",
+                            paper_text="higher resonances shift right as mu grows",
+                        )
+                    )
+    return out
+
+
+def fit_bistability(cube, options) -> list[dict]:
+    cube = only(cube, keep=("A", "B"))
+    out, widths = [], {}
+    B = values(cube, "B")
+    for a in values(cube, "A"):
+        part = cube.sel(A=a)
+        branches = branch_names(part)
+        if len(branches) < 2:
+            continue
+        amps = []
+        for br in branches[:2]:
+            sub = by_branch(part, br)
+            v = sub["amplitude"].values.astype(float)
+            v[~converged(sub).values] = np.nan
+            amps.append(v)
+        scale = np.nanmax(np.abs(amps)) if np.isfinite(amps).any() else 1.0
+        differ = np.abs(amps[0] - amps[1]) > 0.1 * scale
+        if differ.any():
+            width = float(B[differ].max() - B[differ].min() + (B[1] - B[0] if B.size > 1 else 0.0))
+            centre = float(np.mean(B[differ]))
+        else:
+            width, centre = 0.0, float("nan")
+        widths[float(a)] = width
+        out.append(
+            quantity(
+                f"bistability.A{fmt(a)}.width",
+                f"width in B of the two-branch band, A = {fmt(a)}",
+                width,
+                paper=0.0,
+                check="above",
+                paper_text="bistability near B = 3 for A >= 0.3",
+            )
+        )
+        if np.isfinite(centre):
+            out.append(
+                quantity(
+                    f"bistability.A{fmt(a)}.centre",
+                    f"centre of the band, A = {fmt(a)}",
+                    centre,
+                    paper=3.0,
+                    check="within",
+                    tolerance=0.5,
+                    paper_text="near B = 3",
+                )
+            )
+    if len(widths) > 1:
+        lo, hi = min(widths), max(widths)
+        ratio = widths[hi] / widths[lo] if widths[lo] > 0 else (math.inf if widths[hi] > 0 else float("nan"))
+        out.append(
+            quantity(
+                "bistability.width_ratio",
+                f"band width at A = {fmt(hi)} / at A = {fmt(lo)}",
+                ratio if np.isfinite(ratio) else float("nan"),
+                paper=1.0,
+                check="above",
+                paper_text="the bistable band widens as A grows",
+            )
+        )
+    return out
+
+
+def fit_swimming(cube, options) -> list[dict]:
+    cube = only(cube, keep=("B", "mu_t"))
+    out = []
+    B = values(cube, "B")
+    for mu_t in values(cube, "mu_t"):
+        part = cube.sel(mu_t=mu_t)
+        ok = converged(part).values
+        power = np.where(ok, part["mean_power"].values, np.nan)
+        speed = np.where(ok, part["speed"].values, np.nan)
+        if mu_t < 5:
+            peak = log_peaks(B, power)
+            near = nearest_peak(peak, 2.0, factor=3.0) or peak[0]
+            out.append(
+                quantity(
+                    f"swimming.mu_t{fmt(mu_t)}.power_peak_B",
+                    f"B of the power peak, mu_t = {fmt(mu_t)}",
+                    near["B"],
+                    paper=2.0,
+                    check="within_relative",
+                    tolerance=0.35,
+                    paper_text="a resonant power peak near B = 2 for mu_t < 5",
+                    note="grid edge" if near["edge"] else None,
+                )
+            )
+        if np.isfinite(speed).any():
+            if 0.5 <= mu_t <= 3:
+                out.append(
+                    quantity(
+                        f"swimming.mu_t{fmt(mu_t)}.max_speed",
+                        f"largest -u over B, mu_t = {fmt(mu_t)}",
+                        np.nanmax(speed),
+                        paper=0.12,
+                        check="below",
+                        paper_text="slow, about 0.1 body lengths per period, for mu_t of order 1",
+                    )
+                )
+            if mu_t >= 10 and B.size > 2:
+                ratio = speed[np.argmax(B)] / np.nanmax(speed)
+                out.append(
+                    quantity(
+                        f"swimming.mu_t{fmt(mu_t)}.large_B_speed_ratio",
+                        f"-u at the largest B / largest -u, mu_t = {fmt(mu_t)}",
+                        ratio,
+                        paper=0.5,
+                        check="below",
+                        paper_text="-u -> 0 as B -> infinity",
+                    )
+                )
+    return out
+
+
+def fit_scaling(cube, options) -> list[dict]:
+    mu_t_min = float(options.get("mu_t_min", 10.0))
+    fits = scaling_fits(cube, mu_t_min=mu_t_min)
+    out = []
+    for b, fit in fits.items():
+        for key, paper, text in (("speed", 0.25, "-u ~ mu_t^(1/4)"), ("power", 5 / 12, "P ~ mu_t^(5/12)")):
+            f = fit[key]
+            out.append(
+                quantity(
+                    f"scaling.B{fmt(b)}.{key}_exponent",
+                    f"exponent of {key} vs mu_t, B = {fmt(b)}",
+                    f["exponent"],
+                    interval=f["interval"],
+                    paper=paper,
+                    check="within",
+                    tolerance=0.05,
+                    paper_text=text,
+                    note=f"{f['points']} points with mu_t >= {fmt(mu_t_min)}",
+                )
+            )
+    cube1 = only(cube, keep=("B", "mu_t"))
+    drift = np.abs(cube1["speed_drift"].values) * float(cube.attrs.get("window", 1))
+    speed = np.abs(cube1["speed"].values)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        relative = np.where(converged(cube1).values & (speed > 0), drift / speed, np.nan)
+    if np.isfinite(relative).any():
+        out.append(
+            quantity(
+                "scaling.speed_change_over_window",
+                "largest relative change of -u over the window",
+                np.nanmax(relative),
+                note="how far from settled the fitted speeds are (mu_f = 0.01)",
+            )
+        )
+    return out
+
+
+def fit_boundary_layer(cube, options) -> list[dict]:
+    curves = boundary_layer_curves(cube, phase_index=int(options.get("boundary_layer_phase", 0)))
+    numbers = boundary_layer_fits(curves, xi_max=float(options.get("boundary_layer_xi_max", 2.0)))
+    slope, fourth = numbers["slope_exponent"], numbers["fourth_exponent"]
+    ratio = numbers["collapse_slope_scaled"] / numbers["collapse_slope_raw"]
+    return [
+        quantity(
+            "boundary_layer.slope_exponent",
+            "exponent of rms d_x y vs mu_t",
+            slope["exponent"],
+            interval=slope["interval"],
+            paper=-0.25,
+            check="within",
+            tolerance=0.05,
+            paper_text="d_x y ~ mu_t^(-1/4)",
+        ),
+        quantity(
+            "boundary_layer.fourth_exponent",
+            "exponent of max |d_x^4 y| near the leading edge vs mu_t",
+            fourth["exponent"],
+            interval=fourth["interval"],
+            paper=0.75,
+            check="within",
+            tolerance=0.1,
+            paper_text="d_x^4 y ~ mu_t^(3/4)",
+        ),
+        quantity(
+            "boundary_layer.collapse_ratio",
+            "spread of d_x y mu_t^(1/4) on x mu_t^(1/3) / spread of raw d_x y",
+            ratio,
+            paper=1.0,
+            check="below",
+            paper_text="the rescaled curves collapse (layer width ~ mu_t^(-1/3))",
+            note=f"measured on x mu_t^(1/3) <= {numbers['xi_max']:.3g}",
+        ),
+        quantity(
+            "boundary_layer.collapse_fourth",
+            "spread of d_x^4 y mu_t^(-3/4) on x mu_t^(1/3)",
+            numbers["collapse_fourth_scaled"],
+            note="0 = perfect collapse",
+        ),
+    ]
+
+
+FITS = {
+    "lincomp": fit_lincomp,
+    "resonance": fit_resonance,
+    "bistability": fit_bistability,
+    "swimming": fit_swimming,
+    "scaling": fit_scaling,
+    "boundary_layer": fit_boundary_layer,
+}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("name", choices=sorted(FITS))
+    parser.add_argument("cubes", nargs="+", help="key=path of each cube the fit reads")
+    parser.add_argument("--out", required=True)
+    parser.add_argument("--options", default="{}", help="the workflow's config.fits as JSON")
+    args = parser.parse_args(argv)
+    cubes = dict(item.split("=", 1) for item in args.cubes)
+    opened = {k: foilsweep.open_cube(v) for k, v in cubes.items()}
+    options = json.loads(args.options)
+    quantities = FITS[args.name](**opened, options=options)
+    first = next(iter(opened.values()))
+    record = {
+        "fit": args.name,
+        "cubes": cubes,
+        "protocol": {k: c.attrs.get("protocol", "") for k, c in opened.items()},
+        "numerics": {k: c.attrs.get("numerics", "") for k, c in opened.items()},
+        "foilsweep_version": first.attrs.get("foilsweep_version", foilsweep.__version__),
+        "options": options,
+        "quantities": quantities,
+    }
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    with open(args.out, "w") as handle:
+        json.dump(record, handle, indent=1, allow_nan=True)
+    for q in quantities:
+        print(f"{q['key']}: {q['value']:.6g}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,165 @@
+"""Write results/report.md: every figure beside the paper's claim, every fitted number beside the paper's.
+
+Usage: report.py --claims CLAIMS.yaml --profile NAME --figures LABEL ... --fits FIT.json ... --cubes CUBE ...
+--out results/report.md. Figures are linked relative to the report (figures/<label>.png).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+FITTED_TABLE_HEADER = "| quantity | fitted | 95 % interval | paper | mark | note |"
+
+
+def cell(text) -> str:
+    """Text safe inside a markdown table cell (a literal | would split the cell)."""
+    return str(text).replace("|", "\\|")
+
+
+def mark(q: dict) -> str:
+    """pass / differs / - (no paper value) for one fitted quantity."""
+    value, paper, check = q["value"], q.get("paper"), q.get("check")
+    if paper is None or check is None:
+        return "-"
+    if value is None or not math.isfinite(value):
+        return "differs"
+    tolerance = q.get("tolerance") or 0.0
+    ok = {
+        "within": abs(value - paper) <= tolerance,
+        "within_relative": abs(value - paper) <= tolerance * abs(paper),
+        "below": value < paper,
+        "above": value > paper,
+    }[check]
+    return "pass" if ok else "differs"
+
+
+def _paper_cell(q: dict) -> str:
+    paper, check, tol = q.get("paper"), q.get("check"), q.get("tolerance")
+    if paper is None:
+        return "-"
+    if check == "within":
+        rule = f"{paper:.4g} +/- {tol:g}"
+    elif check == "within_relative":
+        rule = f"{paper:.4g} +/- {100 * tol:g} %"
+    elif check == "below":
+        rule = f"< {paper:.4g}"
+    elif check == "above":
+        rule = f"> {paper:.4g}"
+    else:
+        rule = f"{paper:.4g}"
+    return f"{rule} ({q['paper_text']})" if q.get("paper_text") else rule
+
+
+def _interval_cell(q: dict) -> str:
+    interval = q.get("interval")
+    if not interval or not all(math.isfinite(v) for v in interval):
+        return "-"
+    return f"[{interval[0]:.4g}, {interval[1]:.4g}]"
+
+
+def _cube_summary(path: str) -> dict:
+    import xarray as xr
+
+    cube = xr.open_zarr(path)
+    status = np.asarray(cube["status"].values)
+    wall = float(np.nansum(cube["wall_time"].values)) if "wall_time" in cube else float("nan")
+    return dict(
+        name=Path(path).stem,
+        points=int(status.size),
+        converged=int(np.sum(status == 1)),
+        failed=int(np.sum(status == 2)),
+        protocol=cube.attrs.get("protocol", ""),
+        numerics=cube.attrs.get("numerics", ""),
+        wall=wall,
+    )
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--claims", required=True)
+    parser.add_argument("--profile", required=True)
+    parser.add_argument("--figures", nargs="+", required=True)
+    parser.add_argument("--fits", nargs="*", default=[])
+    parser.add_argument("--cubes", nargs="*", default=[])
+    parser.add_argument("--out", required=True)
+    args = parser.parse_args(argv)
+    with open(args.claims) as handle:
+        claims = yaml.safe_load(handle)
+    out = Path(args.out)
+    now = dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    lines = [
+        "# foilsweep: reproduction report",
+        "",
+        f"Profile **{args.profile}**, written {now}. Each figure is shown beside what the paper says it"
+        " shows; each fitted number beside the paper's value, marked *pass* or *differs* by the stated"
+        " comparison."
+        " Nothing is tuned to reach the paper's numbers.",
+        "",
+        "## Fitted numbers",
+        "",
+    ]
+    for path in args.fits:
+        with open(path) as handle:
+            record = json.load(handle)
+        lines += [f"### {record['fit']}", ""]
+        for name, protocol in record.get("protocol", {}).items():
+            lines.append(f"- cube `{record['cubes'][name]}`: {protocol}; numerics {record['numerics'][name]}")
+        lines += ["", FITTED_TABLE_HEADER, "|---|---|---|---|---|---|"]
+        for q in record["quantities"]:
+            lines.append(
+                f"| {cell(q['label'])} (`{q['key']}`) | {q['value']:.4g} | {_interval_cell(q)} | "
+                f"{cell(_paper_cell(q))} | {mark(q)} | {cell(q.get('note') or '')} |"
+            )
+        lines.append("")
+    lines += ["## Figures", ""]
+    for label in args.figures:
+        claim = claims.get(label, {})
+        image = os.path.relpath(Path(out.parent, "figures", f"{label}.png"), out.parent)
+        lines += [
+            f"### {claim.get('title', label)}",
+            "",
+            "| ours | the paper |",
+            "|---|---|",
+            f"| ![{label}]({image}) | **Panels:** {claim.get('panels', '')}"
+            f"<br>**Case:** {claim.get('case', '')}"
+            f"<br>**Paper:** {' '.join(str(claim.get('claim', '')).split())} |",
+            "",
+            f"PDF: [{label}.pdf]({image[:-4]}.pdf)",
+            "",
+        ]
+    if args.cubes:
+        lines += [
+            "## Cubes behind the figures",
+            "",
+            "| cube | points | converged | failed | summed wall time (s) | protocol |",
+            "|---|---|---|---|---|---|",
+        ]
+        total = 0.0
+        for path in args.cubes:
+            c = _cube_summary(path)
+            total += c["wall"] if math.isfinite(c["wall"]) else 0.0
+            lines.append(
+                f"| {c['name']} | {c['points']} | {c['converged']} | {c['failed']} | {c['wall']:.1f} | "
+                f"{c['protocol']} |"
+            )
+        lines += [
+            "",
+            f"Summed simulation wall time over all points: {total:.1f} s (single-core seconds).",
+            "",
+        ]
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text("\n".join(lines))
+    print(out)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

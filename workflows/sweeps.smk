@@ -1,0 +1,52 @@
+# config -> cube: the effective sweep YAML of the active profile, then the sweep itself.
+
+
+rule sweep_config:
+    """Write the sweep config that runs under the active profile (source + profile overrides)."""
+    input:
+        source=paths.sweep_source("{sweep}"),
+    output:
+        paths.sweep_config("{sweep}"),
+    params:
+        config=lambda wildcards: json.dumps(effective_sweep(wildcards.sweep), sort_keys=True),
+    wildcard_constraints:
+        sweep="|".join(SWEEPS),
+    localrule: True
+    run:
+        import yaml
+
+        Path(output[0]).parent.mkdir(parents=True, exist_ok=True)
+        with open(output[0], "w") as handle:
+            handle.write(f"# {paths.sweep_source(wildcards.sweep)} under profile {config['profile']!r}\n")
+            yaml.safe_dump(json.loads(params.config), handle, sort_keys=False)
+
+
+rule cube:
+    """Run one sweep into its cube. The sweep writes into a partial cube named by the config's hash, outside
+    snakemake's outputs, so an interrupted run resumes; the finished cube is moved into place."""
+    input:
+        config=paths.sweep_config("{sweep}"),
+    output:
+        directory(paths.cube("{sweep}")),
+    log:
+        paths.log("cube", "{sweep}"),
+    params:
+        python=PYTHON,
+        partial=paths.partial_cubes(),
+        execution=lambda wildcards, threads: sweep_exec_args().format(threads=threads),
+    threads: config["dask"]["workers"]
+    resources:
+        runtime=lambda wildcards: max(config["slurm"]["min_runtime"],
+                                      int(config["slurm"]["runtime_margin"] * wall_minutes(wildcards.sweep)) + 1),
+        mem_mb=lambda wildcards, threads: config["slurm"]["mem_mb_per_worker"] * threads + 1000,
+    wildcard_constraints:
+        sweep="|".join(SWEEPS),
+    shell:
+        """
+        mkdir -p {params.partial}
+        fingerprint=$(sha256sum {input.config} | cut -c1-16)
+        partial={params.partial}/{wildcards.sweep}-$fingerprint.zarr
+        {params.python} -m foilsweep.cli sweep {input.config} --out $partial {params.execution} \
+            --no-progress > {log} 2>&1
+        mv $partial {output}
+        """
