@@ -40,11 +40,13 @@ def main() -> None:
         t2 = time.perf_counter()
         ya, yb = a.y.isel(s=-1).values, b.y.isel(s=-1).values
         traj = np.max(np.abs(ya - yb)) / np.max(np.abs(yb))
-        amp = [float(np.abs(d.y.isel(s=-1).sel(t=slice(args.periods - 5, None))).max()) for d in (a, b)]
-        speed = [float(-d.x.isel(s=0).interp(t=[args.periods - 5, args.periods]).diff("t")[0]) / 5 for d in (a, b)]
-        print(f"{name:<34} {traj:>10.2e} {amp[1]:>8.4f} {abs(amp[0] - amp[1]) / amp[1]:>9.2e} {speed[1]:>8.4f} "
-              f"{abs(speed[0] - speed[1]) / max(abs(speed[1]), 1e-300):>10.2e} {t1 - t0:>9.2f} {t2 - t1:>7.2f}",
-              flush=True)  # fmt: skip
+        last = slice(args.periods - 5, None)
+        amp = [float(np.abs(d.y.isel(s=-1).sel(t=last)).max()) for d in (a, b)]
+        speed = [float(-(d.x.isel(s=0)[-1] - d.x.isel(s=0).sel(t=args.periods - 5))) / 5 for d in (a, b)]
+        amp_err = abs(amp[0] - amp[1]) / amp[1]
+        speed_err = abs(speed[0] - speed[1]) / max(abs(speed[1]), 1e-300)
+        print(f"{name:<34} {traj:>10.2e} {amp[1]:>8.4f} {amp_err:>9.2e} {speed[1]:>8.4f} {speed_err:>10.2e} "
+              f"{t1 - t0:>9.2f} {t2 - t1:>7.2f}", flush=True)  # fmt: skip
 
 
 if __name__ == "__main__":
