@@ -2,9 +2,10 @@
 
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
 
 from foilsweep import analysis, linear
-from synthetic import free_end_trajectory, locomoting_trajectory, sinusoids
+from synthetic import free_end_trajectory, locomoting_trajectory, make_trajectory, sinusoids, times
 
 GOLDEN = (np.sqrt(5) - 1) / 2
 
@@ -19,6 +20,11 @@ CASES = {
     "P6 (never exactly symmetric)": ([(0.3, 1, 0.0), (0.08, 1 / 6, 0.2)], 6, False),
     "sym P13": ([(0.3, 1, 0.0), (0.1, 1 / 13, 0.0)], 13, True),
     "asym P13": ([(0.3, 1, 0.0), (0.1, 1 / 13, 0.0), (0.05, 2 / 13, 0.4)], 13, False),
+    "sym P7": ([(0.3, 1, 0.0), (0.1, 1 / 7, 0.5)], 7, True),
+    "sym P9": ([(0.3, 1, 0.0), (0.1, 1 / 9, 0.5), (0.03, 3 / 9, 0.1)], 9, True),
+    "asym P10": ([(0.3, 1, 0.0), (0.1, 1 / 10, 0.5)], 10, False),
+    "asym P15": ([(0.3, 1, 0.0), (0.1, 1 / 15, 0.0), (0.05, 2 / 15, 0.4)], 15, False),
+    "sym P17": ([(0.3, 1, 0.0), (0.1, 1 / 17, 0.2), (0.02, 3 / 17, 0.0)], 17, True),
     "asym P20": ([(0.3, 1, 0.0), (0.1, 1 / 20, 0.5)], 20, False),
     "quasi-periodic": ([(0.3, 1, 0.0), (0.1, GOLDEN, 0.0)], 0, False),
     "quasi-periodic, incommensurate with 1/2": ([(0.3, 1, 0.0), (0.1, 1 + np.sqrt(2) / 10, 0.0)], 0, False),
@@ -298,3 +304,56 @@ def test_leading_edge_recentred_path_closes():
     assert le.attrs["mean_velocity"] == pytest.approx(-0.1)
     raw = analysis.leading_edge(ds, periods=2)
     np.testing.assert_allclose(raw.x.values, X0(t), atol=1e-12)
+
+
+def lorenz_trajectory(periods=44, spp=50):
+    """Chaotic free end: y = 0.02 x_L(t) of the Lorenz system (10, 28, 8/3), y_t from its right-hand side."""
+
+    def rhs(_, u):
+        x, y, z = u
+        return [10 * (y - x), x * (28 - z) - y, x * y - 8 / 3 * z]
+
+    t = times(periods, spp)
+    sol = solve_ivp(rhs, (0, t[-1] + 20), [1.0, 1.0, 20.0], dense_output=True, rtol=1e-10, atol=1e-10)
+    u = sol.sol(t + 20)  # skip the approach to the attractor
+    f, f_t = 0.02 * u[0], 0.02 * 10 * (u[1] - u[0])
+    s = np.linspace(0, 1, 9)
+    y = f[:, None] * s
+    y_t = f_t[:, None] * s
+    x = np.broadcast_to(s, y.shape).copy()
+    return make_trajectory(t, s, x, y, np.zeros_like(x), y_t, samples_per_period=spp)
+
+
+def test_chaotic_signal_is_not_periodic():
+    result = analysis.periodicity(lorenz_trajectory(), periods=42)
+    assert result == (0, False, result.mismatch)
+    assert result.mismatch > 1e-2
+
+
+def test_resonance_peaks_prominence_filters_ripples():
+    B = np.logspace(-1, 1, 81)
+    u = np.log(B)
+    a = np.exp(-((u - 0.7) ** 2) / 0.1) + 1e-4 * np.sin(40 * u)
+    assert analysis.resonance_peaks(B, a).B.size > 1
+    peaks = analysis.resonance_peaks(B, a, prominence=0.01)
+    assert peaks.B.size == 1
+    assert peaks.B[0] == pytest.approx(np.exp(0.7), rel=5e-3)
+
+
+def test_analysis_rejects_bad_input():
+    ds = run(CASES["sym P1 (odd harmonics)"][0], periods=6)
+    with pytest.raises(ValueError, match="ds must be an xarray.Dataset"):
+        analysis.periodicity(ds.y)
+    with pytest.raises(ValueError, match="x_t"):
+        analysis.mean_speed(ds.drop_vars("x_t"))
+    with pytest.raises(ValueError, match="power"):
+        analysis.mean_power(ds)
+    with pytest.raises(ValueError, match="periods"):
+        analysis.vibration_amplitude(ds, periods="all")
+    with pytest.raises(ValueError, match="xi_range"):
+        analysis.wave_speed(ds, xi_range=(0.9, 0.1))
+    with pytest.raises(ValueError, match="B and amplitude"):
+        analysis.resonance_peaks([1, 2, 3], [1, 2])
+    uneven = ds.isel(t=np.r_[0:100, 101 : ds.sizes["t"]])
+    with pytest.raises(ValueError, match="uniformly spaced"):
+        analysis.periodicity(uneven)
