@@ -1,0 +1,216 @@
+"""Tests of the Snakemake workflow: config schema, profiles, effective sweep configs, dry and real runs."""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "workflows" / "lib"))
+
+import paths  # noqa: E402
+import profiles  # noqa: E402
+
+SCHEMA = ROOT / "workflows" / "schemas" / "config.schema.yaml"
+PROFILE_FILES = [None, "config/paper.yaml", "config/ci.yaml"]
+
+
+def load(name: str) -> dict:
+    with open(ROOT / name) as handle:
+        return yaml.safe_load(handle)
+
+
+def merged(extra: str | None) -> dict:
+    """config/config.yaml with a --configfile merged on, as snakemake merges (nested mappings update)."""
+    from snakemake.utils import update_config
+
+    config = load("config/config.yaml")
+    if extra:
+        update_config(config, load(extra))
+    return config
+
+
+def validate(config: dict) -> dict:
+    from snakemake.utils import validate as snakemake_validate
+
+    snakemake_validate(config, str(SCHEMA), set_default=True)
+    return config
+
+
+@pytest.mark.parametrize("extra", PROFILE_FILES)
+def test_schema_accepts_each_profile(extra):
+    config = validate(merged(extra))
+    assert config["profile"] == {None: "quick", "config/paper.yaml": "paper", "config/ci.yaml": "ci"}[extra]
+    assert profiles.check_profile(config, paths.all_sweeps()) == []
+
+
+def test_config_yaml_repeats_every_schema_default():
+    schema = yaml.safe_load(SCHEMA.read_text())
+    config = load("config/config.yaml")
+    for key, spec in schema["properties"].items():
+        if "default" in spec:
+            assert key in config, key
+            if isinstance(spec["default"], dict):
+                for sub in spec["default"]:
+                    assert sub in config[key], f"{key}.{sub}"
+
+
+@pytest.mark.parametrize(
+    "bad",
+    [
+        {"dask": {"workers": 0}},
+        {"dask": {"scheduler": 5}},
+        {"figures": ["not_a_figure"]},
+        {"unknown_key": 1},
+        {"profiles": {"quick": {"defaults": {}, "extra": 1}}},
+        {"fits": {"mu_t_min": -1}},
+    ],
+)
+def test_schema_rejects_a_bad_config(bad):
+    from snakemake.exceptions import WorkflowError
+
+    config = merged(None)
+    profiles_before = config["profiles"]
+    config = profiles.deep_merge(config, bad)
+    if "profiles" in bad:
+        config["profiles"] = {**profiles_before, **bad["profiles"]}
+    with pytest.raises(WorkflowError):
+        validate(config)
+
+
+def test_unknown_profile_and_unknown_sweep_are_reported():
+    config = merged(None)
+    config["profile"] = "nonesuch"
+    assert "nonesuch" in profiles.check_profile(config, paths.all_sweeps())[0]
+    config = merged(None)
+    config["profiles"]["quick"]["sweeps"]["no_such_sweep"] = {"periods": 3}
+    problems = profiles.check_profile(config, paths.all_sweeps())
+    assert problems and "no_such_sweep" in problems[0]
+
+
+@pytest.mark.parametrize("extra", PROFILE_FILES)
+def test_every_effective_sweep_config_is_valid(extra):
+    from foilsweep.sweep import validate_config
+
+    config = merged(extra)
+    for sweep in paths.all_sweeps():
+        effective = profiles.effective_sweep(config, sweep, ROOT / paths.sweep_source(sweep))
+        assert effective["name"] == sweep
+        assert validate_config(effective) == [], (extra, sweep)
+
+
+def test_paper_profile_runs_the_sweep_files_unchanged():
+    config = merged("config/paper.yaml")
+    for sweep in paths.all_sweeps():
+        source = load(paths.sweep_source(sweep))
+        assert profiles.effective_sweep(config, sweep, ROOT / paths.sweep_source(sweep)) == source
+
+
+def test_periodicity_diagrams_run_200_periods_at_paper_resolution():
+    for sweep in ("periodiag", "periodiagA"):
+        assert load(paths.sweep_source(sweep))["periods"] == 200
+
+
+def test_deep_merge_semantics():
+    base = {"grid": {"B": {"start": 0.1, "stop": 3.0, "num": 24, "spacing": "log"}, "A": [0.3]}, "window": 5}
+    out = profiles.deep_merge(base, {"grid": {"B": {"num": 8}, "A": [0.1, 0.2]}, "window": None})
+    assert out == {"grid": {"B": {"start": 0.1, "stop": 3.0, "num": 8, "spacing": "log"}, "A": [0.1, 0.2]}}
+    assert base["grid"]["B"]["num"] == 24  # the base is not modified
+
+
+def test_paths_cover_every_figure_sweep_and_claim():
+    from foilsweep import figures
+
+    assert set(paths.FIGURE_INPUTS) == set(figures.FIGURES)
+    claims = load(paths.CLAIMS)
+    assert set(claims) == set(paths.FIGURE_INPUTS)
+    on_disk = {p.stem for p in (ROOT / paths.SWEEP_SOURCES).glob("*.yaml")}
+    assert set(paths.all_sweeps()) == on_disk
+    for sweep in on_disk:
+        assert load(paths.sweep_source(sweep))["name"] == sweep
+    assert paths.figure("periodiag", "png") == "results/figures/periodiag.png"
+
+
+def copy_workflow(target: Path) -> Path:
+    """A copy of the workflow's files (not results/ or .snakemake/) to run in isolation."""
+    shutil.copy(ROOT / "Snakefile", target / "Snakefile")
+    shutil.copytree(ROOT / "workflows", target / "workflows", ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(ROOT / "config", target / "config")
+    return target
+
+
+def snakemake(target: Path, *args: str, timeout: float) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "snakemake", *args],
+        cwd=target,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+
+
+def test_dry_run_on_the_ci_profile(tmp_path):
+    target = copy_workflow(tmp_path)
+    result = snakemake(target, "-n", "--cores", "2", "--configfile", "config/ci.yaml", timeout=120)
+    assert result.returncode == 0, result.stderr[-3000:]
+    out = result.stdout + result.stderr
+    for rule, count in (("cube", 16), ("figure", 14), ("fit", len(paths.FIT_INPUTS)), ("report", 1)):
+        assert any(line.split()[:2] == [rule, str(count)] for line in out.splitlines()), (rule, out[-2000:])
+
+
+def test_dry_run_prints_the_paper_profile_cost(tmp_path):
+    target = copy_workflow(tmp_path)
+    result = snakemake(target, "-n", "--cores", "2", "--configfile", "config/paper.yaml", timeout=120)
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert "foilsweep profile 'paper'" in result.stderr and "core-hours" in result.stderr
+
+
+def fitted_numbers(report: str) -> list[float]:
+    """The 'fitted' column of every fitted-number table of the report."""
+    numbers, in_table = [], False
+    for line in report.splitlines():
+        if line.startswith("| quantity | fitted |"):
+            in_table = True
+            continue
+        if in_table and line.startswith("|---"):
+            continue
+        if in_table and line.startswith("|"):
+            cells = [c.strip() for c in line.replace("\\|", "/").strip("|").split("|")]
+            numbers.append(float(cells[1]))
+        else:
+            in_table = False
+    return numbers
+
+
+def test_fitted_numbers_parser():
+    text = "| quantity | fitted | x |\n|---|---|---|\n| a \\| b | 0.5 | - |\n| c | nan | - |\n\nafter"
+    assert fitted_numbers(text)[0] == 0.5 and math.isnan(fitted_numbers(text)[1])
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(os.environ.get("FOILSWEEP_SKIP_E2E") == "1", reason="FOILSWEEP_SKIP_E2E=1")
+def test_ci_profile_end_to_end(tmp_path):
+    """The whole workflow on the tiny ci profile: every figure, every fit and the report (CI runs this;
+    skip locally with -m 'not slow' or FOILSWEEP_SKIP_E2E=1)."""
+    target = copy_workflow(tmp_path)
+    result = snakemake(target, "--cores", "2", "--configfile", "config/ci.yaml", timeout=180)
+    assert result.returncode == 0, result.stderr[-5000:]
+    for label in paths.FIGURE_INPUTS:
+        for ext in paths.FIGURE_EXTENSIONS:
+            path = target / paths.figure(label, ext)
+            assert path.exists() and path.stat().st_size > 1000, path
+    for name in paths.FIT_INPUTS:
+        assert (target / paths.fit(name)).exists(), name
+    report = (target / paths.REPORT).read_text()
+    for label in paths.FIGURE_INPUTS:
+        assert f"figures/{label}.png" in report
+    numbers = fitted_numbers(report)
+    assert len(numbers) >= len(paths.FIT_INPUTS)
+    assert all(math.isfinite(v) for v in numbers), numbers
