@@ -357,3 +357,17 @@ def test_analysis_rejects_bad_input():
     uneven = ds.isel(t=np.r_[0:100, 101 : ds.sizes["t"]])
     with pytest.raises(ValueError, match="uniformly spaced"):
         analysis.periodicity(uneven)
+
+
+def test_signal_spectrum_of_linear_model_shows_heave_and_first_natural_frequency():
+    # fig:lincomp(b): the linear tip from the paper's initial state, t < 20
+    A, B = 0.01, 1.0
+    model = linear.LinearCantilever(A, B, *linear.paper_initial_state(A, c=0.01))
+    t = np.arange(20 * 50) / 50
+    freq, amp = analysis.signal_spectrum(t, model.tip(t))
+    natural = linear.omega(1)[0] ** 2 * np.sqrt(B) / (2 * np.pi)  # sqrt(lambda_1) / 2π ≈ 0.56
+    top_two = freq[np.argsort(amp)[-2:]]
+    assert np.min(np.abs(top_two - 1.0)) < 1e-12  # the heave, on its bin
+    assert np.min(np.abs(top_two - natural)) <= 1 / 20  # the first mode, within a bin
+    with pytest.raises(ValueError, match="same length"):
+        analysis.signal_spectrum(t, t[:-1])

@@ -31,6 +31,7 @@ from .vibration import (
     VibrationAmplitude,
     linear_resonances,
     resonance_peaks,
+    signal_spectrum,
     spectrum,
     vibration_amplitude,
 )
@@ -52,6 +53,7 @@ __all__ = [
     "VibrationAmplitude",
     "vibration_amplitude",
     "spectrum",
+    "signal_spectrum",
     "Peaks",
     "resonance_peaks",
     "linear_resonances",

@@ -25,7 +25,7 @@ from typing import NamedTuple
 import numpy as np
 import xarray as xr
 
-from .window import _check_dataset, trailing, values_at
+from .window import _check_dataset, _positive, trailing, values_at
 
 __all__ = [
     "ShapeDerivatives",
@@ -200,13 +200,7 @@ def rescale_boundary_layer(
 
     The default exponents are the paper's (1/3, 1/4, -3/4); ``mu_t`` defaults to ``profile.attrs["mu_t"]``.
     """
-    mu = profile.attrs.get("mu_t") if mu_t is None else mu_t
-    try:
-        mu = float(mu)
-    except (TypeError, ValueError):
-        raise ValueError(f"mu_t must be a positive number, got {mu!r}") from None
-    if not np.isfinite(mu) or mu <= 0:
-        raise ValueError(f"mu_t must be a positive number, got {mu!r}")
+    mu = _positive("mu_t", profile.attrs.get("mu_t") if mu_t is None else mu_t)
     p, q, r = (float(e) for e in exponents)
     return xr.Dataset(
         {

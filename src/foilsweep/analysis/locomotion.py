@@ -16,7 +16,7 @@ from scipy.interpolate import CubicSpline
 
 from .periodicity import periodicity, stroboscopic
 from .vibration import _period_segments, vibration_amplitude
-from .window import _check_dataset, _time_step, free_end, trailing, window_bounds
+from .window import _check_dataset, _positive, _whole_period_samples, free_end, trailing, window_bounds
 
 __all__ = [
     "Mean",
@@ -147,11 +147,7 @@ def wave_speed(
         raise ValueError(f"xi_range must satisfy 0 <= lo < hi <= 1, got {xi_range!r}")
     w = trailing(ds, periods)
     t = np.asarray(w.t.values, dtype=float)
-    h = _time_step(t)
-    whole = np.floor(t[-1] - t[0] + 1e-6)
-    M = int(round(whole / h))
-    if whole < 1:
-        raise ValueError(f"periods={periods!r}: the window must hold at least one whole heave period")
+    M = _whole_period_samples(t, periods)
     x = np.asarray(w.x.transpose("t", "s").values, dtype=float)[-M - 1 : -1]
     y = np.asarray(w.y.transpose("t", "s").values, dtype=float)[-M - 1 : -1]
     tt = t[-M - 1 : -1]
@@ -214,12 +210,7 @@ def settledness(ds: xr.Dataset, periods=None, rtol: float = 1e-2) -> Settledness
     ``rtol`` times its scale, i.e. it changes by less than a fraction ``rtol`` across the window. For a
     non-periodic state, "steady" means only that no trend is visible above that level.
     """
-    try:
-        rtol = float(rtol)
-    except (TypeError, ValueError):
-        raise ValueError(f"rtol must be a positive number, got {rtol!r}") from None
-    if not np.isfinite(rtol) or rtol <= 0:
-        raise ValueError(f"rtol must be a positive number, got {rtol!r}")
+    rtol = _positive("rtol", rtol)
     lo, hi = window_bounds(ds, periods)
     length = hi - lo
     w = trailing(ds, periods)

@@ -24,7 +24,7 @@ from typing import NamedTuple
 import numpy as np
 import xarray as xr
 
-from .window import _TIME_TOL, _check_dataset, free_end, trailing, values_at
+from .window import _TIME_TOL, _check_dataset, _positive, free_end, trailing, values_at
 
 __all__ = ["Periodicity", "periodicity", "stroboscopic", "return_mismatch", "symmetry_mismatch"]
 
@@ -52,16 +52,6 @@ def _check_int(name: str, value, minimum: int = 1) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
         raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
     return int(value)
-
-
-def _check_rtol(rtol) -> float:
-    try:
-        r = float(rtol)
-    except (TypeError, ValueError):
-        raise ValueError(f"rtol must be a positive number, got {rtol!r}") from None
-    if not np.isfinite(r) or r <= 0:
-        raise ValueError(f"rtol must be a positive number, got {rtol!r}")
-    return r
 
 
 def _scale(values: np.ndarray) -> np.ndarray:
@@ -161,7 +151,7 @@ def periodicity(
         (period, symmetric, mismatch); period 0 means not periodic within ``max_period``.
     """
     max_period = _check_int("max_period", max_period)
-    rtol = _check_rtol(rtol)
+    rtol = _positive("rtol", rtol)
     mism = return_mismatch(ds, periods, max_period)
     if not np.isfinite(mism[0]):
         raise ValueError(f"periods={periods!r}: the window must hold at least two whole heave periods")

@@ -13,12 +13,13 @@ import xarray as xr
 from scipy.signal import find_peaks
 
 from .. import linear
-from .window import _check_dataset, _time_step, free_end, trailing, window_bounds
+from .window import _check_dataset, _time_step, _whole_period_samples, free_end, trailing, window_bounds
 
 __all__ = [
     "VibrationAmplitude",
     "vibration_amplitude",
     "spectrum",
+    "signal_spectrum",
     "Peaks",
     "resonance_peaks",
     "linear_resonances",
@@ -128,17 +129,31 @@ def spectrum(
     (frequency, values) : tuple of ndarray
         Frequency in heave frequencies (0, 1/T, 2/T, ...), and |f^| or the PSD.
     """
-    if kind not in ("amplitude", "psd"):
-        raise ValueError(f"kind must be 'amplitude' or 'psd', got {kind!r}")
+    _check_kind(kind)
     _check_dataset(ds, (variable,), dims=("t", "s"))
     w = free_end(trailing(ds, periods))
     t = np.asarray(w.t.values, dtype=float)
+    M = _whole_period_samples(t, periods)
+    return signal_spectrum(t[-M - 1 : -1], np.asarray(w[variable].values, dtype=float)[-M - 1 : -1], kind)
+
+
+def _check_kind(kind: str) -> None:
+    if kind not in ("amplitude", "psd"):
+        raise ValueError(f"kind must be 'amplitude' or 'psd', got {kind!r}")
+
+
+def signal_spectrum(t, f, kind: str = "amplitude") -> tuple[np.ndarray, np.ndarray]:
+    """One-sided spectrum of samples ``f`` at uniform times ``t`` (untapered, untrimmed), as :func:`spectrum`.
+
+    For an exactly periodic comparison (e.g. the linear model's tip for fig:lincomp) pass samples spanning a
+    whole number of periods without repeating the first phase at the end.
+    """
+    _check_kind(kind)
+    t = np.asarray(t, dtype=float)
+    f = np.asarray(f, dtype=float)
+    if t.ndim != 1 or f.shape != t.shape or t.size < 2:
+        raise ValueError("t and f must be 1-D arrays of the same length >= 2")
     h = _time_step(t)
-    whole_periods = np.floor(t[-1] - t[0] + 1e-6)
-    M = int(round(whole_periods / h))
-    if whole_periods < 1 or M < 2:
-        raise ValueError(f"periods={periods!r}: the window must hold at least one whole heave period")
-    f = np.asarray(w[variable].values, dtype=float)[-M - 1 : -1]
     M = f.size
     X = np.fft.rfft(f)
     freq = np.fft.rfftfreq(M, d=h)

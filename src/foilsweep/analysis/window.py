@@ -70,6 +70,17 @@ def samples_per_period(ds: xr.Dataset) -> int:
     return m
 
 
+def _positive(name: str, value) -> float:
+    """``value`` as a positive finite float, else ValueError naming ``name``."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a positive number, got {value!r}") from None
+    if not np.isfinite(v) or v <= 0:
+        raise ValueError(f"{name} must be a positive number, got {value!r}")
+    return v
+
+
 def _check_periods(periods, name: str = "periods") -> float | None:
     if periods is None:
         return None
@@ -82,6 +93,16 @@ def _check_periods(periods, name: str = "periods") -> float | None:
     if not np.isfinite(p) or p <= 0:
         raise ValueError(f"{name} must be a positive number of heave periods or None, got {periods!r}")
     return p
+
+
+def _whole_period_samples(t: np.ndarray, periods=None) -> int:
+    """Number M of samples spanning the window's whole periods, the repeated last phase excluded."""
+    h = _time_step(t)
+    whole = np.floor(t[-1] - t[0] + _TIME_TOL)
+    M = int(round(whole / h))
+    if whole < 1 or M < 2:
+        raise ValueError(f"periods={periods!r}: the window must hold at least one whole heave period")
+    return M
 
 
 def window_bounds(ds: xr.Dataset, periods=None) -> tuple[float, float]:
