@@ -83,8 +83,9 @@ def test_restart_continues_seamlessly(base):
     second = foilsweep.simulate(restart=first, periods=1)
     joined = xr.concat([first[["x", "y", "power"]], second[["x", "y", "power"]]], "t")
     np.testing.assert_array_equal(joined.t, whole.t)
-    np.testing.assert_allclose(joined.x, whole.x, rtol=0, atol=1e-13)
-    np.testing.assert_allclose(joined.y, whole.y, rtol=0, atol=1e-13)
+    # bitwise: the whole solver state travels (chaotic runs amplify any round-off difference)
+    np.testing.assert_array_equal(joined.x, whole.x)
+    np.testing.assert_array_equal(joined.y, whole.y)
     assert second.attrs["t_start"] == 1.0 and second.attrs["base"] == base
 
 

@@ -226,8 +226,16 @@ def simulate(
         first = None
         need_fd = False
 
-    if need_fd:
-        _initial_jacobian(hist_pos, hist_vel, hist_z, nhist, H, free, A, B, mu_t, mu_f, eps, dt, t_start)
+    params = dict(A=A, B=B, mu_t=mu_t, mu_f=mu_f, base=base, n=n, steps_per_period=steps_per_period,
+                  friction_eps=friction_eps, tol=tol)  # fmt: skip
+    if need_fd and not _initial_jacobian(
+        hist_pos, hist_vel, hist_z, nhist, H, free, A, B, mu_t, mu_f, eps, dt, t_start
+    ):
+        raise ConvergenceError(
+            f"singular Jacobian at the first step (t={dt:.6g}); parameters "
+            + ", ".join(f"{k}={v}" for k, v in params.items()),
+            t=dt, step=1, residual=float("nan"), parameters=params,
+        )  # fmt: skip
 
     nsave_total = (k_start + nsteps) // save_every - k_start // save_every
     # one allocation for everything saved (row 0 is the initial state of a fresh run): no copies later
@@ -253,8 +261,6 @@ def simulate(
         )  # fmt: skip
         isave += nsaved
         if report[stepper.F_CODE] != 0:
-            params = dict(A=A, B=B, mu_t=mu_t, mu_f=mu_f, base=base, n=n, steps_per_period=steps_per_period,
-                          friction_eps=friction_eps, tol=tol)  # fmt: skip
             why = "a non-finite residual" if report[stepper.F_CODE] == 2 else "stalled"
             raise ConvergenceError(
                 f"quasi-Newton solve {why} at t={report[stepper.F_T]:.6g} "
@@ -327,7 +333,7 @@ def _initial_jacobian(hist_pos, hist_vel, hist_z, nhist, H, free, A, B, mu_t, mu
     from .kernel import evaluate, fd_inverse_jacobian
 
     evaluate(z, free, prm, rhs, wk, F)
-    fd_inverse_jacobian(z, free, prm, rhs, wk, F, H, np.empty(m))
+    return fd_inverse_jacobian(z, free, prm, rhs, wk, F, H, np.empty(m)) > 0
 
 
 def _restart_state(ds: xr.Dataset) -> dict:

@@ -33,7 +33,10 @@ def fd_inverse_jacobian(z, free, prm, rhs, wk, F0, H, work):
         z[j] = zj
         for i in range(m):
             J[i, j] = (work[i] - F0[i]) / step
-    Hn = np.linalg.inv(J)
+    try:
+        Hn = np.linalg.inv(J)
+    except Exception:  # singular: keep the old H; the caller's iteration then fails and says where
+        return -1
     for i in range(m):
         for j in range(m):
             H[i, j] = Hn[i, j]
@@ -113,7 +116,11 @@ def _newton_line_search(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, out):
     dn = np.inf
     g0 = out[4]
     for it in range(maxit):
-        nev += fd_inverse_jacobian(z, free, prm, rhs, wk, F, H, work)
+        added = fd_inverse_jacobian(z, free, prm, rhs, wk, F, H, work)
+        if added < 0:
+            dn = np.inf
+            break
+        nev += added
         for i in range(m):
             acc = 0.0
             row = H[i]

@@ -131,7 +131,7 @@ def run(
     report[F_CODE] = OK
     for i in range(nsteps):
         k = k_start + i + 1
-        t = t_start + (i + 1) * dt
+        t = k * dt  # from the global step index, so chunked and restarted runs see identical times
         prm[P_YLE] = A * math.sin(two_pi * t)
         if nhist[0] == 1:
             cv = 2.0 / dt
