@@ -213,3 +213,23 @@ def test_open_cube_refuses_what_is_not_a_cube(tmp_path):
     (tmp_path / "dir").mkdir()
     with pytest.raises(ValueError, match="not a foilsweep cube"):
         open_cube(tmp_path / "dir")
+
+
+def test_status_is_written_after_the_data_so_it_commits_the_point(tmp_path, monkeypatch):
+    out = run(CONFIG, tmp_path / "c.zarr")
+    order = []
+    original = zarr.Array.__setitem__
+
+    def recording(self, selection, value):
+        order.append(self.basename)
+        return original(self, selection, value)
+
+    monkeypatch.setattr(zarr.Array, "__setitem__", recording)
+    from foilsweep.sweep import expand_grid, normalize_config
+    from foilsweep.sweep.cube import CubeWriter
+
+    config = normalize_config(CONFIG)
+    values, _ = synthetic_point({"A": 0.1, "B": 0.5, "mu_t": 1.0, "mu_f": 1.0}, config)
+    CubeWriter(out, config, expand_grid(config)).write((0, 0, 0), 1, {**values, "message": ""})
+    assert order[-1] == "status" and order.count("status") == 1
+    assert {"amplitude", "shape_x", "message"} <= set(order[:-1])

@@ -241,8 +241,11 @@ def _coord_attrs(name: str) -> dict:
 class CubeWriter:
     """Writes finished points into an existing cube, each into its own chunk-aligned region.
 
-    A point is written in two steps: its data, then its status. The status is the commit mark: a point
-    whose status is not pending is complete, so a run killed between the two steps only redoes that point.
+    Picklable and stateless between writes, so dask workers write their own points in parallel: chunks are
+    1 along every swept dim, so two writers never touch the same chunk. A point is two
+    ``to_zarr(region=...)`` calls: its data, then its status (xarray does not keep the dataset's variable
+    order when writing, so one call could store the status first). The status is the commit mark: a point
+    whose status is not pending is complete; a run killed mid-write only redoes that point.
     """
 
     def __init__(self, path: str | Path, config: dict, grid: Grid):
@@ -251,9 +254,8 @@ class CubeWriter:
         self.specs = cube_variables(config)
         self.sizes = {d: len(v[0]) for d, v in extra_coords(config).items()}
 
-    def write(self, index: tuple[int, ...], status: int, values: dict) -> None:
-        """Write one point. ``values`` maps variable names to scalars or arrays of the spec's shape."""
-        region = {d: slice(i, i + 1) for d, i in zip(self.dims, index, strict=True)}
+    def point_dataset(self, values: dict) -> xr.Dataset:
+        """One point's data (not its status) as a Dataset of length-1 swept dims, without coordinates."""
         one = (1,) * len(self.dims)
         data = {}
         for name, spec in self.specs.items():
@@ -264,13 +266,30 @@ class CubeWriter:
             if value.shape != shape:
                 raise ValueError(f"point variable {name!r} has shape {value.shape}, the cube expects {shape}")
             data[name] = (self.dims + spec.dims, value.reshape(one + shape))
+        return xr.Dataset(data)
+
+    def write(self, index: tuple[int, ...], status: int, values: dict) -> None:
+        """Write one point. ``values`` maps variable names to scalars or arrays of the spec's shape."""
+        region = {d: slice(i, i + 1) for d, i in zip(self.dims, index, strict=True)}
+        data = self.point_dataset(values)
+        status_only = xr.Dataset(
+            {"status": (self.dims, np.full((1,) * len(self.dims), status, dtype="int8"))}
+        )
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", category=UserWarning)
-            if data:
-                xr.Dataset(data).to_zarr(self.path, region=region, mode="r+", consolidated=False)
-            xr.Dataset({"status": (self.dims, np.full(one, status, dtype="int8"))}).to_zarr(
-                self.path, region=region, mode="r+", consolidated=False
-            )
+            if data.data_vars:
+                data.to_zarr(self.path, region=region, mode="r+", consolidated=False)
+            status_only.to_zarr(self.path, region=region, mode="r+", consolidated=False)
+
+    def write_record(self, record: dict) -> dict:
+        """Write a point record (see ``points``); returns it without its values, failed if unstorable."""
+        try:
+            self.write(record["index"], record["status"], record["values"])
+        except (ValueError, TypeError) as exc:
+            message = f"cannot store the point: {exc}"
+            self.write(record["index"], FAILED, {"message": message})
+            record = {**record, "status": FAILED, "message": message}
+        return {k: v for k, v in record.items() if k != "values"}
 
 
 def read_status(path: str | Path) -> np.ndarray:

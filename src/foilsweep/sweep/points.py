@@ -109,16 +109,25 @@ def _run(point_function: PointFunction, point: Point, config: dict, restart) -> 
     return record, state
 
 
-def run_single(point_function: PointFunction, point: Point, config: dict) -> dict:
-    """Run one independent point; returns its record (index, status, message, values)."""
-    return _run(point_function, point, config, None)[0]
+def run_single(point_function: PointFunction, point: Point, config: dict, writer=None) -> dict:
+    """Run one independent point; returns its record (index, label, status, message, values).
+
+    With a ``writer`` (a :class:`~foilsweep.sweep.cube.CubeWriter`) the point is written into the cube
+    here, by the worker, and the record comes back without its values.
+    """
+    record = _run(point_function, point, config, None)[0]
+    return writer.write_record(record) if writer is not None else record
 
 
-def run_link(point_function: PointFunction, point: Point, config: dict, carried) -> tuple[dict, Any]:
+def run_link(
+    point_function: PointFunction, point: Point, config: dict, carried, writer=None
+) -> tuple[dict, Any]:
     """Run one continuation step from ``carried`` (the last converged state of the branch, or None).
 
     Returns the record and the state the next step starts from: this point's final state if it
-    converged, else ``carried`` unchanged (the branch continues from its last converged point).
+    converged, else ``carried`` unchanged (the branch continues from its last converged point). With a
+    ``writer`` the point is written here (as in :func:`run_single`).
     """
     record, state = _run(point_function, point, config, carried)
-    return record, (state if record["status"] == CONVERGED else carried)
+    state = state if record["status"] == CONVERGED else carried
+    return (writer.write_record(record) if writer is not None else record), state

@@ -210,20 +210,22 @@ def _failed_record(point: Point, message: str) -> dict:
     }
 
 
-def _run_synchronous(pf: PointFunction, grid: Grid, config: dict, status) -> Iterator[dict]:
+def _run_synchronous(pf: PointFunction, grid: Grid, config: dict, status, writer) -> Iterator[dict]:
     for chain in grid.chains:
         todo, pending = _chain_todo(chain, status)
         carried = None
         for point in todo:
+            target = writer if point.index in pending else None
             if len(chain) == 1:
-                record = run_single(pf, point, config)
+                record = run_single(pf, point, config, target)
             else:
-                record, carried = run_link(pf, point, config, carried)
-            if point.index in pending:
+                record, carried = run_link(pf, point, config, carried, target)
+            if target is not None:
                 yield record
 
 
-def _run_distributed(client, pf: PointFunction, grid: Grid, config: dict, status) -> Iterator[dict]:
+def _run_distributed(client, pf: PointFunction, grid: Grid, config: dict, status, writer) -> Iterator[dict]:
+    """Submit every chain; each worker writes its own points (chunk-aligned, never shared)."""
     from dask.distributed import as_completed
 
     futures = {}
@@ -231,13 +233,14 @@ def _run_distributed(client, pf: PointFunction, grid: Grid, config: dict, status
         todo, pending = _chain_todo(chain, status)
         carried = None
         for point in todo:
+            target = writer if point.index in pending else None
             if len(chain) == 1:
-                record = client.submit(run_single, pf, point, config, pure=False)
+                record = client.submit(run_single, pf, point, config, target, pure=False)
             else:
-                link = client.submit(run_link, pf, point, config, carried, pure=False)
+                link = client.submit(run_link, pf, point, config, carried, target, pure=False)
                 record = client.submit(operator.itemgetter(0), link, pure=False)
                 carried = client.submit(operator.itemgetter(1), link, pure=False)
-            if point.index in pending:
+            if target is not None:
                 futures[record] = point
             else:
                 record.release()
@@ -246,7 +249,7 @@ def _run_distributed(client, pf: PointFunction, grid: Grid, config: dict, status
         try:
             result = future.result()
         except Exception as exc:  # noqa: BLE001 - e.g. a worker that died under the point
-            result = _failed_record(point, f"{type(exc).__name__}: {exc}")
+            result = writer.write_record(_failed_record(point, f"{type(exc).__name__}: {exc}"))
         future.release()
         yield result
 
@@ -312,24 +315,18 @@ def run_sweep(
     try:
         if finished < grid.size:
             if scheduler == "synchronous" and client is None:
-                records = _run_synchronous(pf, grid, config, status)
+                records = _run_synchronous(pf, grid, config, status, writer)
             else:
                 if point_function is None:
                     warm_up(config)
                 if client is None:
                     own_client, cluster = _client(workers, scheduler)
-                records = _run_distributed(client or own_client, pf, grid, config, status)
+                records = _run_distributed(client or own_client, pf, grid, config, status, writer)
             # Started once the cluster is up, so that the rate and ETA measure points, not start-up.
             bar = Progress(
                 grid.size, skipped=finished, failed=int(np.count_nonzero(status == FAILED)), enabled=progress
             )
-            for record in records:
-                try:
-                    writer.write(record["index"], record["status"], record["values"])
-                except (ValueError, TypeError) as exc:
-                    point_failure = {**record, "status": FAILED, "message": f"cannot store the point: {exc}"}
-                    writer.write(record["index"], FAILED, {"message": point_failure["message"]})
-                    record = point_failure
+            for record in records:  # each point is already in the cube
                 if record["status"] == FAILED:
                     new_failures.append(record)
                 bar.update(failed=record["status"] == FAILED)

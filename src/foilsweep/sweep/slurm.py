@@ -15,9 +15,10 @@ Recipe (also ``foilsweep sweep CONFIG --slurm JOBS --slurm-option queue=short ..
     cluster.close()
 
 Run it on the login node (or in a small job of its own): the scheduler lives in that process, the workers in
-the submitted jobs. The numba cache must be on a file system the jobs see (the default, the package's
-``__pycache__`` in a shared home, is fine; else set ``NUMBA_CACHE_DIR``); the sweep compiles it once in the
-client process before any worker starts. If the client dies, run the same command again: the cube resumes.
+the submitted jobs. The workers write their points into the cube, and load the numba cache, so both must be
+on a file system the jobs see (for the cache the package's ``__pycache__`` in a shared home is fine; else set
+``NUMBA_CACHE_DIR``); the sweep compiles the kernels once in the client process before any worker starts.
+If the client dies, run the same command again: the cube resumes.
 """
 
 from __future__ import annotations

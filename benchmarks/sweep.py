@@ -1,0 +1,154 @@
+"""Sweep throughput: points per second and parallel efficiency on 1 and 2 dask workers, per-point overhead.
+
+Points take about one second each (``--seconds``). By default they are real solver points (simulate +
+reduction, the period count calibrated to the target time); ``--standin`` uses CPU-bound stand-in points of
+exactly that cost instead. Printed:
+
+- the serial cost of one point measured in this process (no dask, no zarr);
+- per worker count: wall time of ``run_sweep`` on an already running LocalCluster, points per second,
+  parallel efficiency = (points x serial cost) / (workers x wall time), and relative to the 1-worker rate;
+- the per-point overhead (scheduling, transfer, the worker's zarr region write, template and
+  consolidation) as a fraction of the point's cost, from the 1-worker run, and the zarr write alone.
+
+Usage: ``python benchmarks/sweep.py [--seconds 1.0] [--points-per-worker 8] [--standin]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import os
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+from dask.distributed import Client, LocalCluster
+
+from foilsweep.sweep import expand_grid, normalize_config, run_sweep
+from foilsweep.sweep.cube import CubeWriter, write_template
+from foilsweep.sweep.points import simulate_point, warm_up
+from foilsweep.sweep.standin import synthetic_point
+
+BASE = {
+    "name": "benchmark",
+    "base": "fixed",
+    "grid": {"A": [0.1], "B": [1.0], "mu_t": [1.0]},
+    "periods": 10,
+    "window": 5,
+    "numerics": {"n": 64, "steps_per_period": 400},
+    "store": {"shapes": True, "tip": True, "spectrum": True},
+}
+
+
+def time_writes(point_function, periods: int, directory: Path, points: int = 8) -> float:
+    """Seconds of one point's zarr region write (data, then status), measured in this process."""
+    config = config_for(points, periods)
+    grid = expand_grid(config)
+    write_template(directory / "writes.zarr", config, grid)
+    writer = CubeWriter(directory / "writes.zarr", config, grid)
+    values, _ = point_function(grid.points[0].parameters, config, None)
+    values = {**values, "message": "", "wall_time": 1.0}
+    times = []
+    for point in grid.points:
+        start = time.perf_counter()
+        writer.write(point.index, 1, values)
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def config_for(points: int, periods: int) -> dict:
+    # Nearly equal points (B differs by 1e-4 between them) so that every point costs the same.
+    config = dict(BASE, periods=periods, window=max(1, min(5, periods // 2)))
+    config["grid"] = {"A": [0.1], "B": [1.0 + 1e-4 * k for k in range(points)], "mu_t": [1.0]}
+    return normalize_config(config)
+
+
+def time_serial(point_function, config: dict, repeats: int) -> float:
+    parameters = {"A": 0.1, "B": 1.0, "mu_t": 1.0, "mu_f": 1.0}
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        point_function(parameters, config, None)
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def calibrate(seconds: float) -> int:
+    """Periods per point for real solver points of about ``seconds`` (two rounds of measure and rescale)."""
+    periods = 8
+    for _ in range(2):
+        cost = time_serial(simulate_point, config_for(1, periods), 2)
+        periods = max(2, round(periods * seconds / cost))
+    return periods
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--seconds", type=float, default=1.0, help="target cost of one point")
+    parser.add_argument("--points-per-worker", type=int, default=8)
+    parser.add_argument("--standin", action="store_true", help="CPU-bound stand-in points, not the solver")
+    args = parser.parse_args()
+
+    print(f"cores: {os.cpu_count()}, load average: {', '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    if args.standin:
+        point_function = functools.partial(synthetic_point, seconds=args.seconds, busy=True)
+        periods, kind = 10, f"stand-in points (busy {args.seconds} s)"
+    else:
+        warm_up(BASE)
+        point_function = simulate_point
+        periods = calibrate(args.seconds)
+        kind = f"solver points (n = 64, 400 steps/period, {periods} periods)"
+    serial = time_serial(point_function, config_for(1, periods), 3)
+    print(f"{kind}: serial cost {serial:.3f} s per point (median of 3, no dask, no zarr)")
+
+    rates = {}
+    overhead = None
+    with tempfile.TemporaryDirectory() as tmp:
+        for workers in (1, 2):
+            points = args.points_per_worker * workers
+            config = config_for(points, periods)
+            cluster = LocalCluster(
+                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+            )
+            with Client(cluster) as client:
+                # one throw-away sweep so that every worker has imported and loaded the numba cache
+                run_sweep(
+                    config_for(workers, 2),
+                    out=Path(tmp) / f"warm{workers}.zarr",
+                    client=client,
+                    progress=False,
+                    point_function=point_function if args.standin else None,
+                )
+                start = time.perf_counter()
+                run_sweep(
+                    config,
+                    out=Path(tmp) / f"bench{workers}.zarr",
+                    client=client,
+                    progress=False,
+                    point_function=point_function if args.standin else None,
+                )
+                wall = time.perf_counter() - start
+            cluster.close()
+            rates[workers] = points / wall
+            efficiency = points * serial / (workers * wall)
+            line = (
+                f"{workers} worker(s): {points} points in {wall:.2f} s = {rates[workers]:.3f} points/s, "
+                f"parallel efficiency {100 * efficiency:.1f} %"
+            )
+            if workers > 1:
+                line += (
+                    f" ({100 * rates[workers] / (workers * rates[1]):.1f} % of {workers} x the 1-worker rate)"
+                )
+            print(line)
+            if workers == 1:
+                overhead = (wall / points - serial) / serial
+        write = time_writes(point_function, periods, Path(tmp))
+    print(
+        f"per-point overhead (scheduling + transfer + zarr write, 1-worker run): {100 * overhead:.1f} %"
+        f" of a point; the zarr region write alone {1000 * write:.1f} ms = {100 * write / serial:.1f} %"
+    )
+
+
+if __name__ == "__main__":
+    main()
