@@ -86,6 +86,31 @@ def test_slow_transient_does_not_spoil_period_but_fast_one_does():
     assert with_drift(5e-3).period == 0
 
 
+def decaying_component(nu, eps, rate=0.003):
+    """Symmetric period 1 plus a slowly decaying component of frequency nu and amplitude eps."""
+
+    def f(t):
+        return 0.3 * np.sin(2 * np.pi * t) + eps * np.exp(-rate * t) * np.cos(2 * np.pi * nu * t)
+
+    def f_t(t):
+        w = 2 * np.pi * nu
+        return 0.6 * np.pi * np.cos(2 * np.pi * t) - eps * np.exp(-rate * t) * (
+            rate * np.cos(w * t) + w * np.sin(w * t)
+        )
+
+    return analysis.periodicity(free_end_trajectory(f, f_t, 44), periods=42)
+
+
+def test_residual_component_passing_by_accident_is_not_a_period():
+    # nu = 0.27 returns nearly at N = 11 (11 nu = 2.97): N = 11 passes 1e-3 but only 2.6 times better than
+    # N = 4, so it is an accident; the state is period 1, still settling (mismatch above rtol)
+    result = decaying_component(0.27, 8e-4)
+    assert result.period == 1 and result.symmetric
+    assert 1e-3 < result.mismatch < 1e-2
+    # the same decaying component at exactly nu = 1/4 is a period-4 state: it returns 80 times better at 4
+    assert decaying_component(0.25, 8e-4).period == 4
+
+
 def test_period_needs_two_repetitions_and_bad_arguments():
     ds = run(CASES["sym P13"][0], periods=20)
     assert analysis.periodicity(ds, periods=20).period == 0  # 13 cannot be confirmed in 20 periods

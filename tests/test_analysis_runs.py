@@ -38,6 +38,16 @@ def test_linear_periodic_run_is_symmetric_period_one(linear_periodic_run):
     assert freq[np.argmax(amp[1:]) + 1] == pytest.approx(1.0)  # the heave frequency dominates
 
 
+def test_fixed_base_run_settles_on_symmetric_period_one():
+    # fig:periodorbit / FIGURES.md: A = 0.3, mu = 1, B = 0.6 settles on a symmetric period-1 orbit. At this
+    # coarse resolution the returns jitter at about 1.5e-3 of the motion without any trend, so the
+    # classifier must see through it rather than call the state period 4 or not periodic.
+    ds = foilsweep.simulate(A=0.3, B=0.6, mu_t=1.0, periods=60, n=N, steps_per_period=200)
+    result = analysis.periodicity(ds, periods=40)
+    assert (result.period, result.symmetric) == (1, True)
+    assert analysis.settledness(ds, periods=40).steady
+
+
 def test_free_run_at_large_mu_t_locomotes_left_with_travelling_wave(free_run):
     u = analysis.mean_speed(free_run, periods=2)
     assert u.value < 0

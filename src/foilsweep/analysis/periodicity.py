@@ -6,7 +6,12 @@ component by the motion's scale (half the range of that component over the windo
 period N when every return |P_{k+N} - P_k| over the window is below ``rtol``, for the smallest such N.
 Comparing consecutive returns, not each return with one reference orbit, keeps a slow residual transient
 (drift of order delta per period, delta < rtol / N) from spoiling the classification; its size is reported
-separately by :func:`foilsweep.analysis.settledness`.
+separately by :func:`foilsweep.analysis.settledness`. A residual transient just above ``rtol`` can also
+pass by accident at some N (seen in a real run: N = 1 failing at 1.6e-3 while N = 4 passed at 8e-4; a
+residual component of frequency nu passes wherever N nu is close to an integer). So the first passing N
+is accepted only if it returns at least 10 times better than every smaller N, as a settled period-N orbit
+does; otherwise the period is the smallest divisor d of N returning within 10 times N's mismatch (a
+period-d state still settling, reported with its own mismatch, larger than ``rtol``), or 0.
 
 The heave is odd under the half-period shift, y(0, t + 1/2) = -y(0, t), so the equations map a solution
 y(s, t) to -y(s, t + 1/2). A period-N orbit is *symmetric* when it is its own image, i.e. when
@@ -29,6 +34,8 @@ from .window import _TIME_TOL, _check_dataset, _positive, free_end, trailing, va
 __all__ = ["Periodicity", "periodicity", "stroboscopic", "return_mismatch", "symmetry_mismatch"]
 
 DEFAULT_MAX_PERIOD = 20
+#: a genuine period N must return this many times better than every smaller N (see _period_from_returns)
+SETTLING = 10.0
 
 
 class Periodicity(NamedTuple):
@@ -39,8 +46,9 @@ class Periodicity(NamedTuple):
     symmetric : bool
         Whether the orbit is invariant under y -> -y with the shift t -> t + 1/2 + j (False if not periodic).
     mismatch : float
-        Largest relative return mismatch for the chosen N; if not periodic, the smallest mismatch over the
-        N tested (how close the state came to being periodic).
+        Largest relative return mismatch for the chosen N (above ``rtol`` only in the settling case below);
+        if not periodic, the smallest mismatch over the N tested (how close the state came to being
+        periodic).
     """
 
     period: int
@@ -159,7 +167,29 @@ def periodicity(
     if passing.size == 0:
         best = float(np.nanmin(mism)) if np.any(np.isfinite(mism)) else float("nan")
         return Periodicity(0, False, best)
-    N = int(passing[0]) + 1
+    N = _period_from_returns(mism, int(passing[0]) + 1)
+    if N == 0:
+        return Periodicity(0, False, float(mism[int(passing[0])]))
+    # symmetry cannot be resolved more finely than the orbit itself returns
     sym = symmetry_mismatch(ds, N, periods)
-    symmetric = bool(np.any(sym < rtol))
+    symmetric = bool(np.any(sym < max(rtol, 2 * mism[N - 1])))
     return Periodicity(N, symmetric, float(mism[N - 1]))
+
+
+def _period_from_returns(mism: np.ndarray, first: int) -> int:
+    """Period from the return mismatches, given the first N that passes the tolerance (0 = not periodic).
+
+    ``first`` is accepted when it returns at least SETTLING times better than every smaller N. Otherwise
+    its pass is an accident of a residual component (a transient or a weak second frequency nearly
+    commensurate with ``first``): the period is the smallest divisor d of ``first`` that returns within a
+    factor SETTLING of it (a period-d state still settling), or 0 if there is none.
+    """
+    m = mism[first - 1]
+    smaller = mism[: first - 1]
+    smaller = smaller[np.isfinite(smaller)]
+    if smaller.size == 0 or np.min(smaller) >= SETTLING * m:
+        return first
+    for d in range(1, first):
+        if first % d == 0 and mism[d - 1] < SETTLING * m:
+            return d
+    return 0
