@@ -109,7 +109,7 @@ def main() -> None:
             points = args.points_per_worker * workers
             config = config_for(points, periods)
             cluster = LocalCluster(
-                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0"
             )
             with Client(cluster) as client:
                 # one throw-away sweep so that every worker has imported and loaded the numba cache

@@ -145,9 +145,12 @@ def test_a_different_config_is_refused_unless_overwrite(tmp_path):
     other = tmp_path / "not_a_cube"
     other.mkdir()
     (other / "precious.txt").write_text("keep me")
-    with pytest.raises(SweepError, match="not a foilsweep cube"):
-        run(CONFIG, other)
+    for overwrite in (False, True):
+        with pytest.raises(SweepError, match="not a foilsweep cube"):
+            run(CONFIG, other, overwrite=overwrite)
     assert (other / "precious.txt").exists()
+    (tmp_path / "empty").mkdir()
+    assert (open_cube(run(CONFIG, tmp_path / "empty")).status.values == 1).all()
 
 
 def test_invalid_config_writes_nothing(tmp_path):

@@ -97,7 +97,7 @@ def plan_sweep(
     state = "new"
     if out.exists():
         if not is_cube(out):
-            state = f"refused: {out} exists and is not a foilsweep cube (--overwrite replaces it)"
+            state = f"refused: {out} exists and is not a foilsweep cube"
         else:
             stored = json.loads(read_attrs(out).get("config", "{}"))
             diff = config_differences(stored, config)
@@ -167,12 +167,12 @@ def _points_to_simulate(grid: Grid, status: np.ndarray | None) -> int:
 def _prepare(out: Path, config: dict, grid: Grid, overwrite: bool) -> str:
     if out.exists() and not out.is_dir():
         raise SweepError(f"--out {out} exists and is not a directory")
-    if out.exists() and not overwrite:
-        if not is_cube(out):
-            raise SweepError(
-                f"{out} exists and is not a foilsweep cube; refusing to touch it "
-                "(use --overwrite to replace it)"
-            )
+    if out.exists() and not is_cube(out) and any(out.iterdir()):
+        # Not even --overwrite deletes a directory that is not ours.
+        raise SweepError(
+            f"{out} exists and is not a foilsweep cube; refusing to touch it (pick another --out)"
+        )
+    if out.exists() and is_cube(out) and not overwrite:
         attrs = read_attrs(out)
         if attrs.get("config_fingerprint") != config_fingerprint(config):
             stored = json.loads(attrs.get("config", "{}"))
@@ -196,7 +196,7 @@ def _client(workers: int | None, scheduler: str | None):
     if scheduler:
         return Client(scheduler), None
     n = workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0")
     return Client(cluster), cluster
 
 
@@ -280,7 +280,7 @@ def run_sweep(
         Address of a running ``dask.distributed`` scheduler to use instead of a local cluster, or
         ``"synchronous"`` to run every point in this process (debugging, tests).
     overwrite
-        Replace an existing cube made from a different config (or anything else at ``out``).
+        Replace an existing cube (of any config). A non-empty directory that is not a cube is never replaced.
     strict
         Raise :class:`FailedPointsError` at the end if any point failed.
     progress

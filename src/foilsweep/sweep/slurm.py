@@ -52,7 +52,7 @@ def slurm_cluster(jobs: int = 0, **options: Any):
     from dask_jobqueue import SLURMCluster
 
     kwargs = {**SLURM_DEFAULTS, **options}
-    kwargs.setdefault("scheduler_options", {"dashboard_address": None})
+    kwargs.setdefault("scheduler_options", {"dashboard_address": ":0"})
     cluster = SLURMCluster(**kwargs)
     if jobs:
         cluster.scale(jobs=jobs)
