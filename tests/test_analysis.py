@@ -272,6 +272,29 @@ def test_mean_speed_and_power_with_drift():
     assert not s.steady  # speed changes by about 2.6 % over the window
 
 
+def test_per_period_series_follow_known_trends():
+    u0, g = -0.12, 3e-4
+
+    def X0(t):
+        return u0 * t + 0.5 * g * t**2
+
+    def X0_t(t):
+        return u0 + g * t
+
+    ds = locomoting_trajectory(
+        X0, X0_t, lambda t, xi: 0.1 * np.cos(2 * np.pi * (t - xi)), periods=8, power=lambda t: 1 + 0.01 * t
+    )
+    speed = analysis.per_period(ds, "speed")
+    np.testing.assert_allclose(speed.t_end, np.arange(1, 9))
+    np.testing.assert_allclose(speed, -(u0 + g * (np.arange(8) + 0.5)), rtol=1e-12)
+    np.testing.assert_allclose(
+        analysis.per_period(ds, "power", periods=4), 1 + 0.01 * (np.arange(4, 8) + 0.5)
+    )
+    np.testing.assert_allclose(analysis.per_period(ds, "amplitude"), 0.1, rtol=1e-3)
+    with pytest.raises(ValueError, match="quantity"):
+        analysis.per_period(ds, "velocity")
+
+
 def test_settled_locomotion_is_steady():
     def X0(t):
         return -0.1 * t + 0.03 * np.sin(2 * np.pi * t)

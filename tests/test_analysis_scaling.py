@@ -39,6 +39,9 @@ def test_fit_interval_covers_known_exponent_at_its_confidence_level():
     fit = analysis.fit_power_law(x, y)
     assert fit.interval[0] < a < fit.interval[1]
     assert abs(fit.exponent - a) < 0.05
+    assert fit.covers(a) and abs(fit.deviation(a)) < 3
+    assert not fit.covers(analysis.PAPER_SCALING["power"])  # 5/12 is many intervals away from 1/4 here
+    assert abs(fit.deviation(5 / 12)) > 3
 
 
 def test_fit_range_and_bad_input():

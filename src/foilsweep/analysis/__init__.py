@@ -20,12 +20,13 @@ from .locomotion import (
     drift_per_period,
     mean_power,
     mean_speed,
+    per_period,
     period_means,
     settledness,
     wave_speed,
 )
 from .periodicity import Periodicity, periodicity, return_mismatch, stroboscopic, symmetry_mismatch
-from .scaling import PowerLaw, fit_power_law, local_exponents
+from .scaling import PAPER_SCALING, PowerLaw, fit_power_law, local_exponents
 from .vibration import (
     Peaks,
     VibrationAmplitude,
@@ -62,6 +63,7 @@ __all__ = [
     "mean_power",
     "period_means",
     "drift_per_period",
+    "per_period",
     "WaveSpeed",
     "wave_speed",
     "Settledness",
@@ -69,6 +71,7 @@ __all__ = [
     "PowerLaw",
     "fit_power_law",
     "local_exponents",
+    "PAPER_SCALING",
     "ShapeDerivatives",
     "shape_derivatives",
     "boundary_layer",

@@ -24,6 +24,7 @@ __all__ = [
     "mean_power",
     "period_means",
     "drift_per_period",
+    "per_period",
     "WaveSpeed",
     "wave_speed",
     "Settledness",
@@ -96,6 +97,55 @@ def mean_power(ds: xr.Dataset, periods=None) -> Mean:
     _check_dataset(ds, ("power",))
     w = trailing(ds, periods)
     return _windowed_mean(ds, periods, np.asarray(w.power.values, dtype=float))
+
+
+def per_period(ds: xr.Dataset, quantity: str, periods=None) -> xr.DataArray:
+    """One value per heave period over the window: how a measure settles with run length.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Trajectory.
+    quantity : {"speed", "power", "amplitude"}
+        ``"speed"``: -ū of each period (space-time mean of -x_t, positive = leftward, as the paper plots);
+        ``"power"``: P̄ of each period; ``"amplitude"``: half the peak-to-peak free-end displacement.
+    periods : float, optional
+        Window (default: the whole run, unlike the other functions, since this is for watching it settle).
+
+    Returns
+    -------
+    xarray.DataArray
+        Dim ``period``, coordinate ``t_end`` (end time of each period), periods counted from the window start.
+    """
+    if quantity not in ("speed", "power", "amplitude"):
+        raise ValueError(f"quantity must be 'speed', 'power' or 'amplitude', got {quantity!r}")
+    _check_dataset(ds)
+    if periods is None:
+        t = np.asarray(ds.t.values, dtype=float)
+        periods = float(np.floor(t[-1] - t[0] + 1e-6))
+    lo, _ = window_bounds(ds, periods)
+    w = trailing(ds, periods)
+    t = np.asarray(w.t.values, dtype=float)
+    if quantity == "speed":
+        _check_dataset(ds, ("x_t",), dims=("t", "s"))
+        values = -period_means(t, _space_mean_x_t(w), lo)
+        name, units = "-u_bar", "1"
+    elif quantity == "power":
+        _check_dataset(ds, ("power",))
+        values = period_means(t, np.asarray(w.power.values, dtype=float), lo)
+        name, units = "P_bar", "1"
+    else:
+        va = vibration_amplitude(ds, periods)
+        values = 0.5 * (va.positive - va.negative)
+        name, units = "A_v", "1"
+    ends = lo + np.arange(1, values.size + 1)
+    return xr.DataArray(
+        values,
+        dims="period",
+        coords={"t_end": ("period", ends)},
+        name=name,
+        attrs={"long_name": f"{name} of each heave period", "units": units},
+    )
 
 
 class WaveSpeed(NamedTuple):

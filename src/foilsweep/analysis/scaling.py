@@ -13,7 +13,10 @@ from typing import NamedTuple
 import numpy as np
 from scipy import stats
 
-__all__ = ["PowerLaw", "fit_power_law", "local_exponents"]
+__all__ = ["PowerLaw", "fit_power_law", "local_exponents", "PAPER_SCALING"]
+
+#: The paper's exponents (fig:mutscaling), for comparison only: -ū ∝ mu_t^(1/4), P̄ ∝ mu_t^(5/12)
+PAPER_SCALING = {"speed": 1 / 4, "power": 5 / 12}
 
 
 class PowerLaw(NamedTuple):
@@ -42,6 +45,16 @@ class PowerLaw(NamedTuple):
     stderr: float
     r2: float
     n: int
+
+    def covers(self, exponent: float) -> bool:
+        """Whether ``exponent`` (e.g. the paper's 1/4 or 5/12) lies inside the confidence interval."""
+        return bool(self.interval[0] <= exponent <= self.interval[1])
+
+    def deviation(self, exponent: float) -> float:
+        """(fitted - ``exponent``) in standard errors: how far the fit is from a reference value."""
+        if not np.isfinite(self.stderr):
+            return float("nan")
+        return float((self.exponent - exponent) / self.stderr) if self.stderr > 0 else float("inf")
 
 
 def fit_power_law(x, y, confidence: float = 0.95, x_range: tuple[float, float] | None = None) -> PowerLaw:
