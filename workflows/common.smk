@@ -67,6 +67,17 @@ if config["cost"]["print"]:
               f"n={_p['numerics']['n']:<4d} {core_seconds(_s):9.0f} core-s", file=sys.stderr)
 
 
+def _figure_code():
+    """The figure package's sources and style: inputs of the figure and fit rules, so a change re-draws."""
+    import importlib.util
+
+    package = Path(importlib.util.find_spec("foilsweep").origin).parent / "figures"
+    return sorted(str(p) for p in package.glob("*.py")) + [str(package / "foilsweep.mplstyle")]
+
+
+FIGURE_CODE = _figure_code()
+
+
 def figure_files():
     return [paths.figure(label, ext) for label in FIGURES for ext in paths.FIGURE_EXTENSIONS]
 

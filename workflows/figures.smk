@@ -9,6 +9,8 @@ def _figure_inputs(wildcards):
 rule figure:
     input:
         unpack(_figure_inputs),
+        code=FIGURE_CODE,
+        script=f"{SCRIPTS}/figure.py",
     output:
         pdf=paths.figure("{label}", "pdf"),
         png=paths.figure("{label}", "png"),
@@ -16,13 +18,12 @@ rule figure:
         paths.log("figure", "{label}"),
     params:
         python=PYTHON,
-        script=f"{SCRIPTS}/figure.py",
-        cubes=lambda wildcards, input: " ".join(f"{k}={v}" for k, v in input.items()),
+        cubes=lambda wildcards, input: " ".join(f"{k}={v}" for k, v in input.items() if k not in ("code", "script")),
         stem=lambda wildcards, output: output.png[: -len(".png")],
         options=lambda wildcards: json.dumps({"mu_t_min": config["fits"]["mu_t_min"]}
                                              if wildcards.label == "mutscaling" else {}),
     wildcard_constraints:
         label="|".join(l.replace(".", r"\.") for l in paths.FIGURE_INPUTS),
     shell:
-        "{params.python} {params.script} {wildcards.label} {params.cubes} --stem {params.stem}"
+        "{params.python} {input.script} {wildcards.label} {params.cubes} --stem {params.stem}"
         " --options '{params.options}' > {log} 2>&1"

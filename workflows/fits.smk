@@ -4,17 +4,18 @@
 rule fit:
     input:
         unpack(lambda wildcards: {k: paths.cube(v) for k, v in paths.FIT_INPUTS[wildcards.fit].items()}),
+        code=FIGURE_CODE,
+        script=f"{SCRIPTS}/fit.py",
     output:
         paths.fit("{fit}"),
     log:
         paths.log("fit", "{fit}"),
     params:
         python=PYTHON,
-        script=f"{SCRIPTS}/fit.py",
         options=lambda wildcards: json.dumps(config["fits"]),
-        cubes=lambda wildcards, input: " ".join(f"{k}={v}" for k, v in input.items()),
+        cubes=lambda wildcards, input: " ".join(f"{k}={v}" for k, v in input.items() if k not in ("code", "script")),
     wildcard_constraints:
         fit="|".join(paths.FIT_INPUTS),
     shell:
-        "{params.python} {params.script} {wildcards.fit} {params.cubes} --out {output}"
+        "{params.python} {input.script} {wildcards.fit} {params.cubes} --out {output}"
         " --options '{params.options}' > {log} 2>&1"

@@ -7,16 +7,16 @@ rule report:
         fits=[paths.fit(name) for name in paths.FIT_INPUTS],
         cubes=[paths.cube(s) for s in SWEEPS],
         claims=paths.CLAIMS,
+        script=f"{SCRIPTS}/report.py",
     output:
         paths.REPORT,
     log:
         paths.log("report", "report"),
     params:
         python=PYTHON,
-        script=f"{SCRIPTS}/report.py",
         figures=" ".join(FIGURES),
         profile=config["profile"],
     localrule: True
     shell:
-        "{params.python} {params.script} --claims {input.claims} --profile {params.profile}"
+        "{params.python} {input.script} --claims {input.claims} --profile {params.profile}"
         " --figures {params.figures} --fits {input.fits} --cubes {input.cubes} --out {output} > {log} 2>&1"

@@ -279,3 +279,21 @@ def draw_shapes(
 def no_data(ax, text: str = "no points") -> None:
     """Mark an empty panel instead of leaving it blank."""
     ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", color="0.5")
+
+
+def log_axes(ax, x: bool = False, y: bool = False) -> None:
+    """Log-scale the requested axes only where the panel has positive finite data to show (an empty or
+    all-masked panel, e.g. no symmetric period-1 point in a tiny run, stays linear instead of failing)."""
+    xs, ys = [], []
+    for line in ax.get_lines():
+        xd = np.asarray(line.get_xdata(), dtype=float)
+        yd = np.asarray(line.get_ydata(), dtype=float)
+        good = np.isfinite(xd) & np.isfinite(yd)
+        xs.append(xd[good])
+        ys.append(yd[good])
+    xs = np.concatenate(xs) if xs else np.array([])
+    ys = np.concatenate(ys) if ys else np.array([])
+    if x and np.any(xs > 0):
+        ax.set_xscale("log")
+    if y and np.any(ys > 0):
+        ax.set_yscale("log")

@@ -19,6 +19,7 @@ from ._common import (
     converged,
     draw_shapes,
     fmt,
+    log_axes,
     new_figure,
     no_data,
     only,
@@ -99,7 +100,7 @@ def _periodicity_diagram(
         seen_all += seen
         failed_all |= failed
         if part.sizes["mu_t"] > 1 and np.ptp(np.log10(values(part, "mu_t"))) > 1:
-            ax.set_yscale("log")
+            log_axes(ax, y=True)
         if cube.sizes[xdim] > 1 and np.ptp(np.log10(values(cube, xdim))) > 1:
             ax.set_xscale("log")
     extra = [s for s in seen_all if state_label(*s) not in {state_label(*c) for c in caption_states}]
@@ -291,8 +292,7 @@ def plot_resonancemu(cube: xr.Dataset, modes_cube: xr.Dataset) -> Figure:
     for b in linear.resonant_B(6):
         if B.min() <= b <= B.max():
             ax.axvline(b, color="0.8", linewidth=0.6, zorder=0)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
+    log_axes(ax, x=True, y=True)
     ax.set_xlabel(LABELS["B"])
     ax.set_ylabel(LABELS["amplitude"])
     ax.legend(loc="upper left")
@@ -324,8 +324,7 @@ def plot_resonanceA(
     fig, axes = new_figure(2, 2, (7.2, 6.0))
     ax = axes[0, 0]
     _amplitude_curves(ax, cube, "A", symmetric_p1_only=True, label_fmt=r"$A = {}$")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
+    log_axes(ax, x=True, y=True)
     ax.set_xlabel(LABELS["B"])
     ax.set_ylabel(LABELS["amplitude"])
     ax.legend(loc="lower left", ncol=2)

@@ -11,6 +11,7 @@ from ._common import (
     converged,
     draw_shapes,
     fmt,
+    log_axes,
     new_figure,
     no_data,
     only,
@@ -43,9 +44,7 @@ def _curves_vs_B(ax, cube: xr.Dataset, variable: str, series_dim: str, label: st
             color=f"C{k % 8}",
             label=label.format(fmt(value)),
         )
-    ax.set_xscale("log")
-    if log_y:
-        ax.set_yscale("log")
+    log_axes(ax, x=True, y=log_y)
     ax.set_xlabel(LABELS["B"])
 
 

@@ -10,7 +10,7 @@ from matplotlib.figure import Figure
 
 from foilsweep import linear
 
-from ._common import LABELS, converged, fmt, new_figure, panel_label, styled
+from ._common import LABELS, converged, fmt, log_axes, new_figure, panel_label, styled
 from .derived import amplitude_spectrum
 
 
@@ -123,7 +123,7 @@ def plot_lmcompA(sources: xr.Dataset | Sequence[xr.Dataset], f_max: float = 4.0)
     B = runs[0]["B"] if runs else 1.0
     f1 = np.sqrt(B) * linear.omega(1)[0] ** 2 / (2 * np.pi)
     ax.axvline(f1, color="0.8", linewidth=0.6, zorder=0)
-    ax.set_yscale("log")
+    log_axes(ax, y=True)
     ax.set_xlabel(LABELS["frequency"])
     ax.set_ylabel(LABELS["spectrum"])
     ax.legend(loc="upper right", title="solid: simulation\ndashed: linear")
