@@ -109,6 +109,8 @@ def test_residual_component_passing_by_accident_is_not_a_period():
     assert 1e-3 < result.mismatch < 1e-2
     # the same decaying component at exactly nu = 1/4 is a period-4 state: it returns 80 times better at 4
     assert decaying_component(0.25, 8e-4).period == 4
+    # ... unless it is below the tolerance: then the smallest period within rtol, 1, is the answer
+    assert decaying_component(0.25, 2e-4).period == 1
 
 
 def test_period_needs_two_repetitions_and_bad_arguments():

@@ -163,33 +163,40 @@ def periodicity(
     mism = return_mismatch(ds, periods, max_period)
     if not np.isfinite(mism[0]):
         raise ValueError(f"periods={periods!r}: the window must hold at least two whole heave periods")
-    passing = np.nonzero(mism < rtol)[0]
-    if passing.size == 0:
-        best = float(np.nanmin(mism)) if np.any(np.isfinite(mism)) else float("nan")
-        return Periodicity(0, False, best)
-    N = _period_from_returns(mism, int(passing[0]) + 1)
+    finite = np.isfinite(mism)
+    best = float(np.min(mism[finite]))
+    N = _period_from_returns(mism, rtol)
     if N == 0:
-        return Periodicity(0, False, float(mism[int(passing[0])]))
+        return Periodicity(0, False, best)
     # symmetry cannot be resolved more finely than the orbit itself returns
     sym = symmetry_mismatch(ds, N, periods)
     symmetric = bool(np.any(sym < max(rtol, 2 * mism[N - 1])))
     return Periodicity(N, symmetric, float(mism[N - 1]))
 
 
-def _period_from_returns(mism: np.ndarray, first: int) -> int:
-    """Period from the return mismatches, given the first N that passes the tolerance (0 = not periodic).
+def _period_from_returns(mism: np.ndarray, rtol: float) -> int:
+    """The period from the return mismatches m_N (NaN = not testable), or 0 if not periodic.
 
-    ``first`` is accepted when it returns at least SETTLING times better than every smaller N. Otherwise
-    its pass is an accident of a residual component (a transient or a weak second frequency nearly
-    commensurate with ``first``): the period is the smallest divisor d of ``first`` that returns within a
-    factor SETTLING of it (a period-d state still settling), or 0 if there is none.
+    The passing N (m_N < ``rtol``) are tried in increasing order. N is the period when it returns SETTLING
+    times better than every smaller N, as a settled period-N orbit does. Otherwise its pass may be an
+    accident of a residual component nearly commensurate with N; if a proper divisor d of N returns within
+    a factor SETTLING of m_N (and itself passes the same test against the N < d), d is the period of a
+    state still settling, reported with its own mismatch, which may exceed ``rtol``. Else the next passing
+    N is tried.
     """
-    m = mism[first - 1]
-    smaller = mism[: first - 1]
-    smaller = smaller[np.isfinite(smaller)]
-    if smaller.size == 0 or np.min(smaller) >= SETTLING * m:
-        return first
-    for d in range(1, first):
-        if first % d == 0 and mism[d - 1] < SETTLING * m:
-            return d
+
+    def clean(n: int, m: float) -> bool:
+        smaller = mism[: n - 1]
+        smaller = smaller[np.isfinite(smaller)]
+        return smaller.size == 0 or bool(np.min(smaller) >= SETTLING * m)
+
+    with np.errstate(invalid="ignore"):
+        passing = np.nonzero(np.isfinite(mism) & (mism < rtol))[0] + 1
+    for n in passing:
+        m = mism[n - 1]
+        if clean(n, m):
+            return int(n)
+        for d in range(1, n):
+            if n % d == 0 and mism[d - 1] < SETTLING * m and clean(d, mism[d - 1]):
+                return d
     return 0
