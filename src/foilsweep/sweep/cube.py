@@ -242,10 +242,10 @@ class CubeWriter:
     """Writes finished points into an existing cube, each into its own chunk-aligned region.
 
     Picklable and stateless between writes, so dask workers write their own points in parallel: chunks are
-    1 along every swept dim, so two writers never touch the same chunk. A point is two
-    ``to_zarr(region=...)`` calls: its data, then its status (xarray does not keep the dataset's variable
-    order when writing, so one call could store the status first). The status is the commit mark: a point
-    whose status is not pending is complete; a run killed mid-write only redoes that point.
+    1 along every swept dim, so two writers never touch the same chunk. A point is written in two steps:
+    its data with one ``to_zarr(region=...)``, then its status (xarray does not keep the dataset's
+    variable order when writing, so one call could store the status first). The status is the commit mark:
+    a point whose status is not pending is complete; a run killed mid-write only redoes that point.
     """
 
     def __init__(self, path: str | Path, config: dict, grid: Grid):
@@ -272,14 +272,14 @@ class CubeWriter:
         """Write one point. ``values`` maps variable names to scalars or arrays of the spec's shape."""
         region = {d: slice(i, i + 1) for d, i in zip(self.dims, index, strict=True)}
         data = self.point_dataset(values)
-        status_only = xr.Dataset(
-            {"status": (self.dims, np.full((1,) * len(self.dims), status, dtype="int8"))}
-        )
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", category=UserWarning)
             if data.data_vars:
                 data.to_zarr(self.path, region=region, mode="r+", consolidated=False)
-            status_only.to_zarr(self.path, region=region, mode="r+", consolidated=False)
+        # The commit mark: one byte into the point's own status chunk, straight through zarr (an xarray
+        # region write of it costs ten times more and says nothing more).
+        group = zarr.open_group(str(self.path), mode="r+", use_consolidated=False)
+        group["status"][tuple(index)] = np.int8(status)
 
     def write_record(self, record: dict) -> dict:
         """Write a point record (see ``points``); returns it without its values, failed if unstorable."""
