@@ -8,10 +8,11 @@ Comparing consecutive returns, not each return with one reference orbit, keeps a
 (drift of order delta per period, delta < rtol / N) from spoiling the classification; its size is reported
 separately by :func:`foilsweep.analysis.settledness`. A residual transient just above ``rtol`` can also
 pass by accident at some N (seen in a real run: N = 1 failing at 1.6e-3 while N = 4 passed at 8e-4; a
-residual component of frequency nu passes wherever N nu is close to an integer). So the first passing N
-is accepted only if it returns at least 10 times better than every smaller N, as a settled period-N orbit
-does; otherwise the period is the smallest divisor d of N returning within 10 times N's mismatch (a
-period-d state still settling, reported with its own mismatch, larger than ``rtol``), or 0.
+residual component of frequency nu passes wherever N nu is close to an integer). So the passing N are
+tried in increasing order and N is accepted only if it returns at least 10 times better than every smaller
+N, as a settled period-N orbit does; failing that, a proper divisor d of N returning within 10 times N's
+mismatch is the period of a state still settling (reported with its own mismatch, above ``rtol``); else
+the next passing N is tried, and the state is not periodic (0) when none is left.
 
 The heave is odd under the half-period shift, y(0, t + 1/2) = -y(0, t), so the equations map a solution
 y(s, t) to -y(s, t + 1/2). A period-N orbit is *symmetric* when it is its own image, i.e. when
