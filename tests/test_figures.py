@@ -316,15 +316,15 @@ def test_log_peaks_refines_between_grid_points():
     assert derived.nearest_peak(peaks, 0.08) is None
 
 
-def test_x_derivatives_of_a_polynomial():
+def test_x_derivatives_of_a_curved_shape():
     s = np.linspace(0, 1, 129)
-    x = s - 0.05 * np.sin(np.pi * s) ** 2  # smoothly non-uniform, as x(s) along a bent foil
-    d = derived.x_derivatives(x, x**5, orders=(1, 4))
-    np.testing.assert_allclose(d[1][5:-5], 5 * x[5:-5] ** 4, atol=2e-3)
-    inner = slice(20, -20)
-    np.testing.assert_allclose(d[4][inner], 120 * x[inner], rtol=1e-2, atol=1e-2)
+    theta = 0.2 * np.sin(np.pi * s)  # a gently bent body at uniform arclength
+    x = np.concatenate([[0.0], np.cumsum((np.cos(theta[1:]) + np.cos(theta[:-1])) / 2 * np.diff(s))])
+    y = np.concatenate([[0.0], np.cumsum((np.sin(theta[1:]) + np.sin(theta[:-1])) / 2 * np.diff(s))])
+    d = derived.x_derivatives(s, x, y)
+    np.testing.assert_allclose(d[1], np.tan(theta), atol=1e-4)
     with pytest.raises(ValueError):
-        derived.x_derivatives(x[::-1], x)
+        derived.x_derivatives(s, np.zeros_like(s), s)  # vertical body: y is not a function of x
 
 
 def test_collapse_spread():
@@ -333,6 +333,7 @@ def test_collapse_spread():
     assert derived.collapse_spread(same, 2.0) == pytest.approx(0.0, abs=1e-12)
     apart = [(xi, np.sin(xi)), (xi, 2 * np.sin(xi))]
     assert derived.collapse_spread(apart, 2.0) > 0.2
+    assert np.isnan(derived.collapse_spread(same[:1], 2.0))
 
 
 def test_scaling_and_boundary_layer_fits_on_synthetic_laws():

@@ -1,99 +1,69 @@
-"""Small reductions the figures and the workflow's fits share: spectra, x-derivatives, power laws, peaks.
+"""Thin adapters from foilsweep.analysis to what the figures and the workflow's fits need.
 
-These stand in until (or beside) ``foilsweep.analysis``; each is short and tested in tests/test_figures.py.
+The numerics live in :mod:`foilsweep.analysis`; these wrappers only make the answers total (a finite value
+and a flag instead of an exception on a tiny or failed grid, plain dicts for JSON).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy import stats
+
+from foilsweep import analysis
 
 
 def amplitude_spectrum(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """One-sided spectrum amplitude |f^| of a uniformly sampled signal, frequency in heave frequencies.
-
-    The mean is removed; a pure A sin(2π f t) over whole periods gives a peak of height A at f.
-    """
-    t = np.asarray(t, dtype=float)
+    """One-sided spectrum amplitude |f^| of uniformly sampled y(t) with its mean removed, frequency in heave
+    frequencies (``analysis.signal_spectrum``): A sin(2π f t) over whole periods peaks at height A."""
     y = np.asarray(y, dtype=float)
-    if t.size < 4:
+    if y.size < 4:
         raise ValueError("need at least 4 samples for a spectrum")
-    dt = float(np.mean(np.diff(t)))
-    coefficients = np.fft.rfft(y - y.mean())
-    amplitude = 2.0 * np.abs(coefficients) / y.size
-    return np.fft.rfftfreq(y.size, dt), amplitude
+    return analysis.signal_spectrum(np.asarray(t, dtype=float), y - y.mean())
 
 
-def x_derivatives(x: np.ndarray, y: np.ndarray, orders=(1, 4)) -> dict[int, np.ndarray]:
-    """Derivatives d^k y / dx^k along a shape given at (non-uniform, increasing) x by repeated
-    second-order finite differences; returns {k: array} for the requested orders."""
-    x = np.asarray(x, dtype=float)
-    y = np.asarray(y, dtype=float)
-    if np.any(np.diff(x) <= 0):
-        raise ValueError("x must increase along the body to take derivatives with respect to x")
-    out = {}
-    current = y
-    for k in range(1, max(orders) + 1):
-        current = np.gradient(current, x, edge_order=2)
-        if k in orders:
-            out[k] = current
-    return out
+def x_derivatives(s, x, y) -> dict[int, np.ndarray]:
+    """d_x y and d_x^4 y along a shape given at uniform arclength nodes s (``analysis.shape_derivatives``)."""
+    d = analysis.shape_derivatives(s, x, y)
+    return {1: d.y_x, 2: d.y_xx, 3: d.y_xxx, 4: d.y_xxxx}
 
 
 def powerlaw_fit(x, y, level: float = 0.95) -> dict:
-    """Least-squares fit of log y = a log x + c; returns exponent a, its ``level`` confidence interval,
-    prefactor e^c and the number of points. Non-positive or non-finite points are left out."""
+    """``analysis.fit_power_law`` on the positive finite pairs, as a dict (exponent, interval, prefactor,
+    points); NaN exponent when fewer than two points remain."""
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)
     keep = np.isfinite(x) & np.isfinite(y) & (x > 0) & (y > 0)
-    x, y = np.log(x[keep]), np.log(y[keep])
-    n = int(x.size)
-    if n < 2:
+    n = int(np.count_nonzero(keep))
+    if n < 2 or np.unique(x[keep]).size < 2:
         return dict(exponent=float("nan"), interval=[float("nan")] * 2, prefactor=float("nan"), points=n)
-    fit = stats.linregress(x, y)
-    if n > 2:
-        half = float(stats.t.ppf(0.5 + level / 2, n - 2) * fit.stderr)
-    else:
-        half = float("nan")
+    fit = analysis.fit_power_law(x[keep], y[keep], confidence=level)
     return dict(
-        exponent=float(fit.slope),
-        interval=[float(fit.slope - half), float(fit.slope + half)],
-        prefactor=float(np.exp(fit.intercept)),
-        points=n,
+        exponent=float(fit.exponent),
+        interval=[float(v) for v in fit.interval],
+        prefactor=float(fit.prefactor),
+        points=int(fit.n),
     )
 
 
 def log_peaks(B, amplitude) -> list[dict]:
-    """Local maxima of amplitude(B) on a (log-spaced) grid, refined by a parabola in log B.
+    """Resonance peaks of amplitude(B) refined in log B (``analysis.resonance_peaks``), decreasing B.
 
     Interior maxima come back with ``edge=False``; if there is none, the grid maximum with ``edge=True``,
     so the caller always gets a finite number and knows whether it is a resolved peak.
     """
     B = np.asarray(B, dtype=float)
     a = np.asarray(amplitude, dtype=float)
-    order = np.argsort(B)
-    B, a = B[order], a[order]
     ok = np.isfinite(a) & (B > 0)
-    B, a = B[ok], a[ok]
-    if B.size == 0:
+    if not ok.any():
         return []
-    u = np.log(B)
-    peaks = []
-    for i in range(1, B.size - 1):
-        if a[i] > a[i - 1] and a[i] >= a[i + 1]:
-            u0, u1, u2 = u[i - 1 : i + 2]
-            a0, a1, a2 = a[i - 1 : i + 2]
-            # vertex of the parabola through the three points (non-uniform spacing)
-            denom = (u0 - u1) * (u0 - u2) * (u1 - u2)
-            pa = (u2 * (a1 - a0) + u1 * (a0 - a2) + u0 * (a2 - a1)) / denom
-            pb = (u2**2 * (a0 - a1) + u1**2 * (a2 - a0) + u0**2 * (a1 - a2)) / denom
-            vertex = -pb / (2 * pa) if pa < 0 else u1
-            vertex = float(np.clip(vertex, u0, u2))
-            peaks.append(dict(B=float(np.exp(vertex)), amplitude=float(a1), edge=False))
-    if not peaks:
-        i = int(np.argmax(a))
-        peaks.append(dict(B=float(B[i]), amplitude=float(a[i]), edge=True))
-    return peaks
+    if ok.sum() >= 3:
+        peaks = analysis.resonance_peaks(B[ok], a[ok])
+        if peaks.B.size:
+            return [
+                dict(B=float(b), amplitude=float(v), edge=False)
+                for b, v in zip(peaks.B, peaks.amplitude, strict=True)
+            ]
+    i = int(np.argmax(np.where(ok, a, -np.inf)))
+    return [dict(B=float(B[i]), amplitude=float(a[i]), edge=True)]
 
 
 def nearest_peak(peaks: list[dict], target: float, factor: float = 2.5) -> dict | None:
@@ -106,15 +76,12 @@ def nearest_peak(peaks: list[dict], target: float, factor: float = 2.5) -> dict 
     return None if best is None else best[1]
 
 
-def collapse_spread(curves: list[tuple[np.ndarray, np.ndarray]], xi_max: float, num: int = 64) -> float:
-    """How well curves g_k(xi) collapse on [0, xi_max]: the mean over xi of their standard deviation,
-    divided by the mean over xi of |their mean| (0 = perfect collapse). Each curve is interpolated onto a
-    common grid; xi_max should lie inside every curve's range."""
+def collapse_spread(curves: list[tuple[np.ndarray, np.ndarray]], xi_max: float) -> float:
+    """How well curves g_k(xi) collapse on [0, xi_max] (``analysis.collapse_metric``: RMS spread over RMS
+    value, 0 = perfect); NaN when there are fewer than two curves or their ranges do not overlap."""
     if len(curves) < 2:
         return float("nan")
-    grid = np.linspace(0.0, xi_max, num)[1:]
-    table = np.array([np.interp(grid, np.asarray(xi, float), np.asarray(g, float)) for xi, g in curves])
-    scale = float(np.mean(np.abs(table.mean(axis=0))))
-    if scale == 0:
+    try:
+        return analysis.collapse_metric(curves, x_range=(0.0, xi_max))
+    except ValueError:
         return float("nan")
-    return float(np.mean(table.std(axis=0)) / scale)

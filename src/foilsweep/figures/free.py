@@ -235,24 +235,24 @@ def plot_mutscaling(cube: xr.Dataset, mu_t_min: float = 10.0) -> Figure:
 
 
 def boundary_layer_curves(cube: xr.Dataset, phase_index: int = 0) -> list[dict]:
-    """For each mu_t: x - X0, d_x y and d_x^4 y along the body at one phase of the stored period
-    (default the first, t = integer), restricted to the part where x increases along s."""
+    """For each mu_t: x - X0, d_x y and d_x^4 y along the body at one phase of the stored period (default
+    the first, t = integer), from the shape at the arclength nodes (``analysis.shape_derivatives``).
+    Points whose body turns vertical (y not a function of x) are left out."""
     cube = only(cube, keep=("mu_t",))
     curves = []
     ok = converged(cube)
+    s = values(cube, "s")
     for mu_t in values(cube, "mu_t"):
         if not bool(ok.sel(mu_t=mu_t)):
             continue
         point = cube.sel(mu_t=mu_t)
         sx = np.asarray(point["shape_x"].isel(phase=phase_index).values, dtype=float)
         sy = np.asarray(point["shape_y"].isel(phase=phase_index).values, dtype=float)
-        x = sx - sx[0]
-        increasing = np.flatnonzero(np.diff(x) <= 0)
-        end = increasing[0] + 1 if increasing.size else x.size
-        if end < 6:
+        try:
+            d = x_derivatives(s, sx, sy)
+        except ValueError:
             continue
-        d = x_derivatives(x[:end], sy[:end], orders=(1, 4))
-        curves.append(dict(mu_t=float(mu_t), x=x[:end], dydx=d[1], d4y=d[4]))
+        curves.append(dict(mu_t=float(mu_t), x=sx - sx[0], dydx=d[1], d4y=d[4]))
     return curves
 
 
