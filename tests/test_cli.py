@@ -43,7 +43,10 @@ def test_dry_run_prints_grid_and_cost_and_writes_nothing(tmp_path, capsys):
     assert "A 2 x B 2 x mu_t 1 = 4 points" in text
     assert "4 periods x 20 steps at n = 8 = 80 steps" in text
     assert "estimated cost" in text and "core-hours" in text and "on 2 workers" in text
+    assert "measured:" in text and "us per step" in text
     assert not out.exists()
+    assert main(["sweep", str(config), "--out", str(out), "--dry-run", "--no-measure"]) == 0
+    assert "model: 45 us per step" in capsys.readouterr().out
 
 
 def test_validate_lists_problems_with_key_paths(tmp_path, capsys):

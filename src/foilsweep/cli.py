@@ -46,6 +46,11 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--overwrite", action="store_true", help="replace a cube made from another config")
     sweep.add_argument("--strict", action="store_true", help="exit with status 1 if any point failed")
     sweep.add_argument("--dry-run", action="store_true", help="print the grid size and estimated cost only")
+    sweep.add_argument(
+        "--no-measure",
+        action="store_true",
+        help="with --dry-run: estimate from the cost model only, without timing one period",
+    )
     sweep.add_argument("--no-progress", action="store_true", help="no progress line or summary")
     # Test and benchmark hook only (see foilsweep.sweep.standin): a module:function point function.
     sweep.add_argument("--point-function", help=argparse.SUPPRESS)
@@ -121,7 +126,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.dry_run:
             from foilsweep.sweep.run import describe_plan
 
-            print(describe_plan(sweep.plan_sweep(args.config, out=args.out, workers=args.workers)))
+            plan = sweep.plan_sweep(
+                args.config, out=args.out, workers=args.workers, measure=not args.no_measure
+            )
+            print(describe_plan(plan))
             return EXIT_OK
         hook = _load_hook(args.point_function) if args.point_function else None
         if args.slurm:

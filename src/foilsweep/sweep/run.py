@@ -7,6 +7,7 @@ import json
 import operator
 import os
 import sys
+import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -72,14 +73,34 @@ def _as_config(config: dict | str | os.PathLike) -> dict:
 
 
 def estimate_seconds_per_point(config: dict) -> float:
-    """Estimated single-core seconds of one point (a model of the kernel's cost, not a measurement)."""
+    """Estimated single-core seconds of one point from a model of the kernel's cost (no measurement)."""
     n = config["numerics"]["n"]
     per_step = SECONDS_PER_STEP_N64 * (0.75 * n / 64 + 0.25 * (n / 64) ** 2)
     return per_step * config["periods"] * config["numerics"]["steps_per_period"]
 
 
+def measure_seconds_per_step(config: dict, grid: Grid) -> float:
+    """Seconds per time step measured on one period of the grid's middle point, at the config's numerics.
+
+    Compiles (or loads) the kernels first, so the figure is the steady cost; the state after one period
+    from rest is cheaper than a settled chaotic one, so treat it as a lower bound.
+    """
+    from foilsweep.simulate import simulate
+
+    warm_up(config)
+    point = grid.points[len(grid.points) // 2]
+    num = config["numerics"]
+    kwargs = {k: num[k] for k in ("n", "steps_per_period", "save_every", "friction_eps", "tol") if k in num}
+    start = time.perf_counter()
+    simulate(**point.parameters, base=config["base"], periods=1, **kwargs)
+    return (time.perf_counter() - start) / num["steps_per_period"]
+
+
 def plan_sweep(
-    config: dict | str | os.PathLike, out: str | os.PathLike | None = None, workers: int | None = None
+    config: dict | str | os.PathLike,
+    out: str | os.PathLike | None = None,
+    workers: int | None = None,
+    measure: bool = False,
 ) -> dict[str, Any]:
     """What a run would do, without doing it (``foilsweep sweep --dry-run``).
 
@@ -108,6 +129,15 @@ def plan_sweep(
                 state = f"resume: {grid.size - pending} of {grid.size} points already finished"
     workers = workers or os.cpu_count() or 1
     per_point = estimate_seconds_per_point(config)
+    basis = f"model: {SECONDS_PER_STEP_N64 * 1e6:.0f} us per step at n = 64, the DESIGN.md prototype"
+    if measure:
+        try:
+            per_step = measure_seconds_per_step(config, grid)
+        except Exception as exc:  # noqa: BLE001 - a dry run still reports the model's figure
+            basis += f"; measuring failed: {type(exc).__name__}: {exc}"
+        else:
+            per_point = per_step * config["periods"] * config["numerics"]["steps_per_period"]
+            basis = f"measured: {per_step * 1e6:.1f} us per step over one period of the middle point"
     to_run = _points_to_simulate(grid, read_status(out) if state.startswith("resume") else None)
     return {
         "name": config["name"],
@@ -123,6 +153,7 @@ def plan_sweep(
         "workers": workers,
         "wall_seconds": per_point * to_run / min(workers, max(1, _parallel_chains(grid, to_run))),
         "numerics": config["numerics"],
+        "basis": basis,
         "protocol_periods": config["periods"],
         "window": config["window"],
     }
@@ -140,7 +171,7 @@ def describe_plan(plan: dict) -> str:
         f" at n = {num['n']} = {plan['steps_per_point']} steps; window {plan['window']} periods",
         f"  estimated cost: {plan['seconds_per_point']:.3g} s per point, {plan['simulations']} simulations,"
         f" {plan['core_seconds'] / 3600:.3g} core-hours; about {wall} on {plan['workers']} workers",
-        f"  (model: {SECONDS_PER_STEP_N64 * 1e6:.0f} us per step at n = 64, DESIGN.md prototype timing)",
+        f"  ({plan['basis']})",
     ]
     return "\n".join(lines)
 
