@@ -64,8 +64,8 @@ def test_free_run_at_large_mu_t_locomotes_left_with_travelling_wave(free_run):
 
 @pytest.mark.xfail(
     strict=True,
-    reason="solver gives wave speed about 1.6 |u| after 5 periods (and later), not ~|u| as the paper's "
-    "travelling-wave analysis assumes; recorded for the lead",
+    reason="at mu_t = 100 the solver's wave speed is 1.65 |u| (converged: same at n = 64, 400 steps); the "
+    "ratio only approaches 1 at larger mu_t (1.08 at 1e3, 0.99 at 1e4), see the test below",
 )
 def test_free_run_wave_speed_close_to_mean_speed(free_run):
     u = analysis.mean_speed(free_run, periods=2)
@@ -86,3 +86,19 @@ def test_boundary_layer_of_real_run_uses_consistent_curvature(free_run):
     info = analysis.protocol(free_run, periods=2)
     assert info["window"] == pytest.approx((3.0, 5.0))
     assert info["n"] == N and info["steps_per_period"] == 200
+
+
+def test_wave_speed_approaches_mean_speed_as_transverse_friction_grows():
+    # the paper's travelling-wave argument (y_x - y_t / U -> 0 outside the boundary layer) gives U_w = |u|
+    # in the limit of large mu_t; check that the ratio tends to 1
+    ratios = []
+    for mu_t in (100.0, 1000.0, 10000.0):
+        ds = foilsweep.simulate(
+            A=0.1, B=10.0, mu_t=mu_t, mu_f=0.01, base="free", periods=5, n=N, steps_per_period=200
+        )
+        ratios.append(
+            analysis.wave_speed(ds, periods=2).speed / abs(analysis.mean_speed(ds, periods=2).value)
+        )
+    assert abs(ratios[2] - 1) < abs(ratios[1] - 1) < abs(ratios[0] - 1)
+    assert abs(ratios[1] - 1) < 0.15
+    assert abs(ratios[2] - 1) < 0.03
