@@ -27,6 +27,7 @@ __all__ = [
     "per_period",
     "WaveSpeed",
     "wave_speed",
+    "body_frame",
     "Settledness",
     "settledness",
 ]
@@ -170,15 +171,67 @@ class WaveSpeed(NamedTuple):
     phase: np.ndarray
 
 
+def body_frame(ds: xr.Dataset, periods=None, stations: int = 101, xi_range: tuple[float, float] = (0.0, 1.0)):
+    """y(xi, t) on fixed stations xi = x - X0(t) (the leading-edge frame), over the window's whole periods.
+
+    The field whose contours show the travelling wave (fig:SwimMode(d)). At every saved time, s(xi) and
+    then y(s) are cubic splines along the body; the last sample of the window (repeating the first phase)
+    is left out.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Trajectory with ``x`` and ``y``.
+    periods : float, optional
+        Window (default: the second half of the run).
+    stations : int
+        Number of xi stations.
+    xi_range : (float, float)
+        Range of xi as fractions of the shortest horizontal extent of the body in the window.
+
+    Returns
+    -------
+    xarray.DataArray
+        ``y`` with dims (t, xi), foil lengths.
+    """
+    _check_dataset(ds, ("x", "y"), dims=("t", "s"))
+    lo_f, hi_f = (float(v) for v in xi_range)
+    if not 0 <= lo_f < hi_f <= 1:
+        raise ValueError(f"xi_range must satisfy 0 <= lo < hi <= 1, got {xi_range!r}")
+    if isinstance(stations, bool) or not isinstance(stations, (int, np.integer)) or stations < 2:
+        raise ValueError(f"stations must be an integer >= 2, got {stations!r}")
+    w = trailing(ds, periods)
+    t = np.asarray(w.t.values, dtype=float)
+    M = _whole_period_samples(t, periods)
+    x = np.asarray(w.x.transpose("t", "s").values, dtype=float)[-M - 1 : -1]
+    y = np.asarray(w.y.transpose("t", "s").values, dtype=float)[-M - 1 : -1]
+    s = np.asarray(w.s.values, dtype=float)
+    xi = x - x[:, :1]
+    if np.any(np.diff(xi, axis=1) <= 0):
+        raise ValueError("ds: the body folds back (x not increasing along s), xi is not a coordinate")
+    extent = float(np.min(xi[:, -1]))
+    grid = np.linspace(lo_f * extent, hi_f * extent, int(stations))
+    field = np.empty((M, grid.size))
+    for k in range(M):
+        field[k] = CubicSpline(s, y[k])(CubicSpline(xi[k], s)(grid))
+    return xr.DataArray(
+        field,
+        dims=("t", "xi"),
+        coords={"t": t[-M - 1 : -1], "xi": grid},
+        name="y",
+        attrs={"long_name": "vertical position at distance xi behind the leading edge", "units": "1"},
+    )
+
+
 def wave_speed(
     ds: xr.Dataset, periods=None, xi_range: tuple[float, float] = (0.3, 0.9), stations: int = 61
 ) -> WaveSpeed:
     """Speed of the travelling wave along the body, from the contours of y(xi, t), xi = x(s, t) - X0(t).
 
-    y is interpolated (cubic spline in s) onto fixed stations xi at every saved time of the window; the
-    heave-frequency Fourier component Y(xi) of y(xi, t) over the window's whole periods is taken; a straight
-    contour pattern y = F(xi - c t) makes arg Y(xi) = const - 2π xi / c, so c follows from a linear fit of the
-    phase over ``xi_range`` (away from the leading-edge boundary layer and the free end).
+    The heave-frequency Fourier component Y(xi) of the :func:`body_frame` field over the window's whole
+    periods is taken; a straight contour pattern y = F(xi - c t) makes arg Y(xi) = const - 2π xi / c, so c
+    follows from a linear fit of the phase over ``xi_range`` (away from the leading-edge boundary layer and
+    the free end).
 
     Parameters
     ----------
@@ -191,27 +244,10 @@ def wave_speed(
     stations : int
         Number of xi stations.
     """
-    _check_dataset(ds, ("x", "y"), dims=("t", "s"))
-    lo_f, hi_f = (float(v) for v in xi_range)
-    if not 0 <= lo_f < hi_f <= 1:
-        raise ValueError(f"xi_range must satisfy 0 <= lo < hi <= 1, got {xi_range!r}")
-    w = trailing(ds, periods)
-    t = np.asarray(w.t.values, dtype=float)
-    M = _whole_period_samples(t, periods)
-    x = np.asarray(w.x.transpose("t", "s").values, dtype=float)[-M - 1 : -1]
-    y = np.asarray(w.y.transpose("t", "s").values, dtype=float)[-M - 1 : -1]
-    tt = t[-M - 1 : -1]
-    s = np.asarray(w.s.values, dtype=float)
-    xi = x - x[:, :1]
-    if np.any(np.diff(xi, axis=1) <= 0):
-        raise ValueError("ds: the body folds back (x not increasing along s), xi is not a coordinate")
-    extent = float(np.min(xi[:, -1]))
-    grid = np.linspace(lo_f * extent, hi_f * extent, int(stations))
-    Y = np.zeros(grid.size, dtype=complex)
-    for k in range(M):
-        # s(xi) then y(s(xi)): both smooth along the body
-        s_of_xi = CubicSpline(xi[k], s)(grid)
-        Y += CubicSpline(s, y[k])(s_of_xi) * np.exp(-2j * np.pi * tt[k])
+    field = body_frame(ds, periods, stations, xi_range)
+    t = field.t.values
+    Y = np.exp(-2j * np.pi * t) @ field.values
+    grid = field.xi.values
     phase = np.unwrap(np.angle(Y))
     slope, intercept = np.polyfit(grid, phase, 1)
     resid = phase - (slope * grid + intercept)
