@@ -331,7 +331,7 @@ def test_wave_speed_of_travelling_wave(bend):
     field = analysis.body_frame(ds, periods=4)
     assert field.sizes["t"] == 4 * 50  # whole periods, the repeated last phase left out
     tt, xx = np.meshgrid(field.t.values, field.xi.values, indexing="ij")
-    np.testing.assert_allclose(field.values, wave(tt, xx), atol=1e-6)
+    np.testing.assert_allclose(field.values, wave(tt, xx), atol=1e-4)  # cubic splines, 17 nodes a wavelength
     ws = analysis.wave_speed(ds, periods=4)
     assert ws.speed == pytest.approx(c, rel=1e-4)
     assert ws.straightness < 1e-4
