@@ -85,7 +85,10 @@ def warm_up(config: dict) -> float:
 
 def _failure_message(exc: BaseException) -> str:
     if isinstance(exc, ConvergenceError):
-        return f"ConvergenceError: {exc} (t={exc.t:.6g}, step={exc.step}, residual={exc.residual:.3g})"
+        text = str(exc)
+        if f"step {exc.step}" in text or f"step={exc.step}" in text:  # already says where
+            return f"ConvergenceError: {text}"
+        return f"ConvergenceError: {text} (t={exc.t:.6g}, step={exc.step}, residual={exc.residual:.3g})"
     if isinstance(exc, (ValueError, ArithmeticError)):
         return f"{type(exc).__name__}: {exc}"
     # Anything else is most likely a bug: keep where it happened.
