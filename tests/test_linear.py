@@ -211,3 +211,15 @@ def test_bad_input_raises_value_error_naming_argument():
         linear.phi(0, 0.5)
     with pytest.raises(ValueError, match="B_values"):
         linear.amplitude_curve(0.05, [1.0, -2.0])
+
+
+def test_solution_broadcasts_over_x_and_t():
+    y0, y_t0 = linear.paper_initial_state(0.01)
+    model = linear.LinearCantilever(0.01, 1.0, y0, y_t0, modes=10)
+    x = np.linspace(0, 1, 7)
+    t = np.linspace(0, 2, 5)
+    grid = model.y(x[None, :], t[:, None])
+    assert grid.shape == (5, 7)
+    for i, ti in enumerate(t):
+        np.testing.assert_allclose(grid[i], [model.y(xj, ti) for xj in x], rtol=1e-14, atol=1e-18)
+    np.testing.assert_allclose(model.tip(t), grid[:, -1], rtol=1e-14, atol=1e-18)
