@@ -236,3 +236,21 @@ def test_status_is_written_after_the_data_so_it_commits_the_point(tmp_path, monk
     CubeWriter(out, config, expand_grid(config)).write((0, 0, 0), 1, {**values, "message": ""})
     assert order[-1] == "status" and order.count("status") == 1
     assert {"amplitude", "shape_x", "message"} <= set(order[:-1])
+
+
+def test_progress_line_counts_done_failed_and_gives_an_eta():
+    import io
+
+    from foilsweep.sweep.progress import Progress, format_duration
+
+    stream = io.StringIO()
+    bar = Progress(10, skipped=4, failed=1, stream=stream, every=0.0)
+    bar.update()
+    bar.update(failed=True)
+    line = bar.line()
+    assert "6/10 done, 2 failed" in line and "pt/s" in line and "ETA 0:00:0" in line
+    assert stream.getvalue().count("\n") == 3  # not a terminal: one line per redraw
+    assert format_duration(3725) == "1:02:05" and format_duration(float("nan")) == "?"
+    quiet = io.StringIO()
+    Progress(3, stream=quiet, enabled=False).update()
+    assert quiet.getvalue() == ""

@@ -122,3 +122,11 @@ def test_initial_states_from_the_linear_model(tmp_path):
     # from the periodic state the tip amplitude is the linear one from the first period on (mu = 0)
     assert amplitudes["periodic"] == pytest.approx(linear.periodic_tip_amplitude(0.05, 1.0), rel=0.05)
     xr.testing.assert_equal(cubes["rest"].A, cubes["paper"].A)
+
+
+def test_attaching_to_a_running_scheduler_by_address(tmp_path, client):
+    address = client.scheduler.address
+    out = run_sweep(
+        CONFIG, out=tmp_path / "c.zarr", scheduler=address, progress=False, point_function=synthetic_point
+    )
+    assert (open_cube(out).status.values == 1).all()
