@@ -146,3 +146,36 @@ def test_bdf_weights_are_second_order():
     for errs in (errs_v, errs_a):
         orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
         assert np.all((orders > 1.8) & (orders < 2.2)), orders
+
+
+@pytest.mark.parametrize("omega", [1.0, 0.5, 0.25, 1 / 16])
+def test_variable_step_bdf2_is_exact_on_quadratics(omega):
+    # subdivided steps use BDF2 with unequal spacing; it must differentiate quadratics in time exactly
+    from foilsweep.kernel._stepper import _time_coefficients
+
+    hn = 0.01
+    h_prev = hn / omega
+    t_n = 0.3
+    times = np.array(
+        [t_n - hn - 2 * h_prev, t_n - hn - h_prev, t_n - hn, t_n]
+    )  # last step hn, earlier h_prev
+
+    def pos(t):
+        return 0.2 + 1.3 * t - 0.7 * t**2
+
+    def vel(t):
+        return 1.3 - 1.4 * t
+
+    n1 = 3
+    p0 = np.full((2, n1), pos(times[2]))
+    p1 = np.full((2, n1), pos(times[1]))
+    # velocities one and two steps back as the scheme would hold them (exact for a quadratic)
+    v0 = np.full((2, n1), vel(times[2]))
+    v1 = np.full((2, n1), vel(times[1]))
+    rhs = np.zeros((4, n1))
+    prm = np.zeros(r.N_PRM)
+    _time_coefficients(p0, p1, v0, v1, hn, omega, False, rhs, prm)
+    v = prm[r.P_CV] * pos(times[3]) + rhs[0, 0]
+    a = prm[r.P_CA] * pos(times[3]) + rhs[2, 0]
+    assert v == pytest.approx(vel(times[3]), abs=1e-10)
+    assert a == pytest.approx(-1.4, abs=1e-7)

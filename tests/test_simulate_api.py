@@ -112,3 +112,17 @@ def test_unconvergeable_step_raises_convergence_error_with_location():
     assert err.parameters["B"] == 1.0 and err.parameters["n"] == 16
     assert "t=0.01" in str(err) and "B=1.0" in str(err)
     assert np.isfinite(err.residual)
+
+
+def test_a_step_too_fast_for_the_time_step_is_subdivided_and_recorded():
+    # A = 0.3, B = 0.2, mu = 1: the foil whips over at t ~ 6.17 faster than 400 steps a period resolve;
+    # the full-size step fails there and is redone as substeps, so the run goes on and says so
+    ds = foilsweep.simulate(A=0.3, B=0.2, mu_t=1.0, periods=7, save_every=1).sel(t=slice(6.0, 7.0))
+    subdivided = ds.substeps.values > 0
+    assert subdivided.sum() >= 1 and int(ds.substeps.sum()) >= 2
+    # the subdivided step is no rougher than the regular ones around it: its energy defect
+    # (work in - stored - dissipated over the step) stays within the largest of the regular steps'
+    defect = np.diff((ds.work - ds.dissipation - ds.kinetic_energy - ds.bending_energy).values)
+    regular = np.abs(defect[~subdivided[1:]])
+    assert np.all(np.abs(defect[subdivided[1:]]) <= regular.max())
+    assert np.all(np.isfinite(ds.y.values))

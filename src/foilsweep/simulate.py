@@ -22,6 +22,7 @@ DEFAULT_FRICTION_EPS = 1e-3
 DEFAULT_TOL = 1e-3
 MAX_ITERATIONS = 60
 STALL_AFTER = 12
+MAX_SUBDIVISION = 4  # a step that fails is retried as 2, 4, 8, 16 substeps
 
 REFERENCE = (
     "X. Wang and S. Alben, Dynamics and locomotion of flexible foils in a frictional environment, "
@@ -48,6 +49,7 @@ _INTS = {
     "iterations": ("quasi-Newton iterations of the saved step", "1"),
     "residual_evaluations": ("residual evaluations of the saved step", "1"),
     "regularised": ("steps since the previous save in which the friction regularisation acted", "1"),
+    "substeps": ("substeps taken since the previous save by steps that had to be subdivided", "1"),
 }
 
 
@@ -256,7 +258,7 @@ def simulate(
         k = k_start + done
         nsaved = stepper.run(
             todo, k, t_start + done * dt, dt, free, A, B, mu_t, mu_f, eps, tol, MAX_ITERATIONS, STALL_AFTER,
-            hist_pos, hist_vel, hist_z, nhist, H, acc, save_every,
+            hist_pos, hist_vel, hist_z, nhist, H, acc, save_every, MAX_SUBDIVISION,
             fields[isave:], scalars[isave:], ints[isave:], report,
         )  # fmt: skip
         isave += nsaved

@@ -25,7 +25,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ._broyden import OK, solve
+from ._broyden import OK, fd_inverse_jacobian, solve
 from ._residual import (
     DISS,
     KAPPA,
@@ -46,17 +46,18 @@ from ._residual import (
     VY,
     X,
     Y,
+    evaluate,
 )
 
 # columns of the float output table
 S_POWER, S_WORK, S_DISSIPATION, S_KINETIC, S_BENDING, S_RESIDUAL = range(6)
 N_SCALARS = 6
 # columns of the integer output table
-I_ITER, I_NEV, I_REG = range(3)
-N_INTS = 3
+I_ITER, I_NEV, I_REG, I_SUB = range(4)
+N_INTS = 4
 # entries of the accumulator vector (travels with restarts)
-A_WORK, A_DISS, A_PREV_POWER, A_PREV_DISS, A_HAVE_PREV, A_REG = range(6)
-N_ACC = 6
+A_WORK, A_DISS, A_PREV_POWER, A_PREV_DISS, A_HAVE_PREV, A_REG, A_SUB = range(7)
+N_ACC = 7
 # entries of the failure report
 F_CODE, F_STEP, F_T, F_STEPSIZE, F_RESIDUAL = range(5)
 
@@ -68,6 +69,130 @@ def _trapz(row, h):
     for j in range(1, n):
         acc += row[j]
     return acc * h
+
+
+@njit(cache=True)
+def _time_coefficients(p0, p1, v0, v1, hn, omega, start, rhs, prm):
+    """Affine time formulas v = cv z + rv, a = ca z + ra for a step of length ``hn``.
+
+    ``p0``/``v0`` (2, n+1) are positions/velocities one step back, ``p1``/``v1`` two steps back, and
+    ``omega`` = hn / (length of the previous step): variable-step BDF2 (applied twice), which is the
+    usual BDF2 at omega = 1 and lets a step be subdivided. ``start`` selects the first-step formulas.
+    """
+    n1 = p0.shape[1]
+    if start:
+        cv = 2.0 / hn
+        ca = cv / hn
+        for c in range(2):
+            for j in range(n1):
+                rv = -cv * p0[c, j] - v0[c, j]
+                rhs[c, j] = rv
+                rhs[2 + c, j] = (rv - v0[c, j]) / hn
+    else:
+        c0 = (1.0 + 2.0 * omega) / (1.0 + omega)
+        c1 = -(1.0 + omega)
+        c2 = omega * omega / (1.0 + omega)
+        cv = c0 / hn
+        ca = c0 * cv / hn
+        for c in range(2):
+            for j in range(n1):
+                rv = (c1 * p0[c, j] + c2 * p1[c, j]) / hn
+                rhs[c, j] = rv
+                rhs[2 + c, j] = (c0 * rv + c1 * v0[c, j] + c2 * v1[c, j]) / hn
+    prm[P_CV] = cv
+    prm[P_CA] = ca
+
+
+@njit(cache=True)
+def _accumulate(acc, wk, g0, h, hn, eps, mu_t, mu_f):
+    """Input work and dissipation (trapezoid in time over every (sub)step), regularisation count."""
+    n = wk.shape[1] - 1
+    power = wk[VY, 0] * g0
+    diss = _trapz(wk[DISS], h)
+    if acc[A_HAVE_PREV] != 0.0:
+        acc[A_WORK] += 0.5 * hn * (acc[A_PREV_POWER] + power)
+        acc[A_DISS] += 0.5 * hn * (acc[A_PREV_DISS] + diss)
+    acc[A_PREV_POWER] = power
+    acc[A_PREV_DISS] = diss
+    acc[A_HAVE_PREV] = 1.0
+    # did the regularisation of the unit velocity act? (a whole sub-interval within 10 eps of rest)
+    if mu_t != 0.0 or mu_f != 0.0:
+        band2 = (10.0 * eps) ** 2
+        for j in range(n):
+            if wk[UM, j] ** 2 - eps * eps < band2 and wk[UM, j + 1] ** 2 - eps * eps < band2:
+                acc[A_REG] += 1.0
+                break
+    return power
+
+
+@njit(cache=True)
+def _subdivided_step(k, dt, A, eps, mu_t, mu_f, tol, maxit, stall_after, hist_pos, hist_vel, hist_z, nhist,
+                     H, acc, z, F, wk, rhs, prm, scratch, info, free, max_level):  # fmt: skip
+    """Redo step k as 2, 4, ... 2**max_level substeps (variable-step BDF2) when the full step fails.
+
+    The motion can turn faster than the step resolves (the foil whipping over at small B): then the
+    predictor is far off and the quasi-Newton solve has no good start. On success ``wk`` holds the
+    state at t_k, ``acc`` the accumulated energetics, and the number of substeps is returned; 0 on
+    failure (``info`` then describes the last failed substep).
+    """
+    n1 = hist_pos.shape[2]
+    m = z.size
+    h = prm[P_H]
+    sp = np.empty((2, 2, n1))
+    sv = np.empty((2, 2, n1))
+    zs = np.empty((2, m))
+    acc_try = np.empty(acc.size)
+    iters = 0
+    nev = 0
+    for level in range(1, max_level + 1):
+        M = 2**level
+        hs = dt / M
+        sp[:] = hist_pos
+        sv[:] = hist_vel
+        zs[0] = hist_z[0]
+        zs[1] = hist_z[1]
+        acc_try[:] = acc
+        ok = True
+        for j in range(1, M + 1):
+            t = (k - 1) * dt + j * hs
+            prm[P_YLE] = A * math.sin(2.0 * math.pi * t)
+            first = j == 1
+            _time_coefficients(sp[0], sp[1], sv[0], sv[1], hs, 1.0 / M if first else 1.0,
+                               first and nhist[0] == 1, rhs, prm)  # fmt: skip
+            # predictor: linear in time from the last two known states
+            ratio = 1.0 / M if first else 1.0
+            if first and nhist[1] < 2:
+                ratio = 0.0
+            for i in range(m):
+                z[i] = zs[0, i] + ratio * (zs[0, i] - zs[1, i])
+            if first:
+                evaluate(z, free, prm, rhs, wk, F)
+                nev += 1 + max(0, fd_inverse_jacobian(z, free, prm, rhs, wk, F, H, scratch[4]))
+            code = solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, info)
+            iters += int(info[0])
+            nev += int(info[1])
+            if code != OK:
+                ok = False
+                break
+            _accumulate(acc_try, wk, info[4], h, hs, eps, mu_t, mu_f)
+            for c in range(2):
+                for i in range(n1):
+                    sp[1, c, i] = sp[0, c, i]
+                    sv[1, c, i] = sv[0, c, i]
+            for i in range(n1):
+                sp[0, 0, i] = wk[X, i]
+                sp[0, 1, i] = wk[Y, i]
+                sv[0, 0, i] = wk[VX, i]
+                sv[0, 1, i] = wk[VY, i]
+            for i in range(m):
+                zs[1, i] = zs[0, i]
+                zs[0, i] = z[i]
+        if ok:
+            acc[:] = acc_try
+            info[0] = iters
+            info[1] = nev
+            return M
+    return 0
 
 
 @njit(cache=True)
@@ -92,6 +217,7 @@ def run(
     H,
     acc,
     save_every,
+    max_subdivision,
     out_fields,
     out_scalars,
     out_ints,
@@ -126,31 +252,16 @@ def run(
     scratch = np.empty((6, m))
     info = np.zeros(5)
     two_pi = 2.0 * math.pi
-    reg_band2 = (10.0 * eps) ** 2
+    refresh = False
     isave = 0
     report[F_CODE] = OK
     for i in range(nsteps):
         k = k_start + i + 1
         t = k * dt  # from the global step index, so chunked and restarted runs see identical times
         prm[P_YLE] = A * math.sin(two_pi * t)
-        if nhist[0] == 1:
-            cv = 2.0 / dt
-            ca = cv / dt
-            for c in range(2):
-                for j in range(n1):
-                    rv = -cv * hist_pos[0, c, j] - hist_vel[0, c, j]
-                    rhs[c, j] = rv
-                    rhs[2 + c, j] = (rv - hist_vel[0, c, j]) / dt
-        else:
-            cv = 1.5 / dt
-            ca = 1.5 * cv / dt
-            for c in range(2):
-                for j in range(n1):
-                    rv = (-4.0 * hist_pos[0, c, j] + hist_pos[1, c, j]) / (2.0 * dt)
-                    rhs[c, j] = rv
-                    rhs[2 + c, j] = (3.0 * rv - 4.0 * hist_vel[0, c, j] + hist_vel[1, c, j]) / (2.0 * dt)
-        prm[P_CV] = cv
-        prm[P_CA] = ca
+        _time_coefficients(
+            hist_pos[0], hist_pos[1], hist_vel[0], hist_vel[1], dt, 1.0, nhist[0] == 1, rhs, prm
+        )
         nz = nhist[1]
         for j in range(m):
             if nz >= 3:
@@ -159,14 +270,29 @@ def run(
                 z[j] = 2.0 * hist_z[0, j] - hist_z[1, j]
             else:
                 z[j] = hist_z[0, j]
+        if refresh:
+            # after subdivided steps H belongs to the smaller step: start this one from a fresh Jacobian
+            evaluate(z, free, prm, rhs, wk, F)
+            fd_inverse_jacobian(z, free, prm, rhs, wk, F, H, scratch[4])
+            refresh = False
         code = solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, info)
-        if code != OK:
-            report[F_CODE] = code
-            report[F_STEP] = k
-            report[F_T] = t
-            report[F_STEPSIZE] = info[2]
-            report[F_RESIDUAL] = info[3]
-            return isave
+        if code == OK:
+            power = _accumulate(acc, wk, info[4], h, dt, eps, mu_t, mu_f)
+        else:
+            substeps = _subdivided_step(
+                k, dt, A, eps, mu_t, mu_f, tol, maxit, stall_after, hist_pos, hist_vel, hist_z, nhist, H, acc,
+                z, F, wk, rhs, prm, scratch, info, free, max_subdivision,
+            )  # fmt: skip
+            if substeps == 0:
+                report[F_CODE] = code
+                report[F_STEP] = k
+                report[F_T] = t
+                report[F_STEPSIZE] = info[2]
+                report[F_RESIDUAL] = info[3]
+                return isave
+            power = acc[A_PREV_POWER]
+            acc[A_SUB] += substeps
+            refresh = True
         # accepted: shift the histories
         for c in range(2):
             for j in range(n1):
@@ -183,21 +309,6 @@ def run(
             hist_z[0, j] = z[j]
         nhist[0] = min(nhist[0] + 1, 2)
         nhist[1] = min(nhist[1] + 1, 3)
-        # energetics
-        power = wk[VY, 0] * info[4]
-        diss = _trapz(wk[DISS], h)
-        if acc[A_HAVE_PREV] != 0.0:
-            acc[A_WORK] += 0.5 * dt * (acc[A_PREV_POWER] + power)
-            acc[A_DISS] += 0.5 * dt * (acc[A_PREV_DISS] + diss)
-        acc[A_PREV_POWER] = power
-        acc[A_PREV_DISS] = diss
-        acc[A_HAVE_PREV] = 1.0
-        # did the regularisation of the unit velocity act? (a whole sub-interval within 10 eps of rest)
-        for j in range(n):
-            if wk[UM, j] ** 2 - eps * eps < reg_band2 and wk[UM, j + 1] ** 2 - eps * eps < reg_band2:
-                if mu_t != 0.0 or mu_f != 0.0:
-                    acc[A_REG] += 1.0
-                break
         if k % save_every == 0:
             for j in range(n1):
                 out_fields[isave, 0, j] = wk[X, j]
@@ -221,7 +332,9 @@ def run(
             out_ints[isave, I_ITER] = int(info[0])
             out_ints[isave, I_NEV] = int(info[1])
             out_ints[isave, I_REG] = int(acc[A_REG])
+            out_ints[isave, I_SUB] = int(acc[A_SUB])
             acc[A_REG] = 0.0
+            acc[A_SUB] = 0.0
             isave += 1
     return isave
 
