@@ -425,3 +425,25 @@ def test_signal_spectrum_of_linear_model_shows_heave_and_first_natural_frequency
     assert np.min(np.abs(top_two - natural)) <= 1 / 20  # the first mode, within a bin
     with pytest.raises(ValueError, match="same length"):
         analysis.signal_spectrum(t, t[:-1])
+
+
+def test_restarted_segment_can_be_analysed_over_its_whole_length():
+    # a run continued with restart= does not repeat its start time: P periods span P - dt_save
+    components = CASES["sym P3"][0]
+    fresh = run(components, periods=12)
+    segment = fresh.isel(t=slice(1, None))
+    assert float(segment.t[-1] - segment.t[0]) < 12
+    assert analysis.periodicity(segment, periods=12)[:2] == (3, True)
+    f1, a1 = analysis.spectrum(fresh, periods=12)
+    f2, a2 = analysis.spectrum(segment, periods=12)
+    np.testing.assert_array_equal(f1, f2)
+    np.testing.assert_array_equal(a1, a2)  # the same samples, each phase once
+    assert f1[1] == pytest.approx(1 / 12)
+    va = analysis.vibration_amplitude(segment, periods=12)
+    assert va.positive.size == 12
+    full = analysis.vibration_amplitude(fresh, periods=12).positive
+    # only the first period lacks a sample (its start), where this signal happens to peak
+    np.testing.assert_allclose(va.positive[1:], full[1:], atol=1e-12)
+    assert 0 < full[0] - va.positive[0] < 1e-2
+    with pytest.raises(ValueError, match="periods"):
+        analysis.trailing(segment, 12.1)

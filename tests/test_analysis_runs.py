@@ -102,3 +102,14 @@ def test_wave_speed_approaches_mean_speed_as_transverse_friction_grows():
     assert abs(ratios[2] - 1) < abs(ratios[1] - 1) < abs(ratios[0] - 1)
     assert abs(ratios[1] - 1) < 0.15
     assert abs(ratios[2] - 1) < 0.03
+
+
+def test_continuation_segment_is_analysed_over_its_whole_length():
+    first = foilsweep.simulate(A=0.1, B=1.0, mu_t=1.0, periods=3, n=N, steps_per_period=200)
+    step = foilsweep.simulate(A=0.1, B=1.1, mu_t=1.0, periods=4, n=N, steps_per_period=200, restart=first)
+    assert float(step.t[0]) > 3.0  # the start time is not repeated
+    freq, _ = analysis.spectrum(step, periods=4)
+    assert freq[1] == pytest.approx(0.25)
+    assert analysis.vibration_amplitude(step, periods=4).positive.size == 4
+    assert np.isfinite(analysis.periodicity(step, periods=4).mismatch)
+    assert np.isfinite(analysis.mean_power(step, periods=4).value)

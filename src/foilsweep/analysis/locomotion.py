@@ -175,8 +175,8 @@ def body_frame(ds: xr.Dataset, periods=None, stations: int = 101, xi_range: tupl
     """y(xi, t) on fixed stations xi = x - X0(t) (the leading-edge frame), over the window's whole periods.
 
     The field whose contours show the travelling wave (fig:SwimMode(d)). At every saved time, s(xi) and
-    then y(s) are cubic splines along the body; the last sample of the window (repeating the first phase)
-    is left out.
+    then y(s) are cubic splines along the body; the window's first sample (repeating the last one's
+    phase) is left out.
 
     Parameters
     ----------
@@ -203,8 +203,8 @@ def body_frame(ds: xr.Dataset, periods=None, stations: int = 101, xi_range: tupl
     w = trailing(ds, periods)
     t = np.asarray(w.t.values, dtype=float)
     M = _whole_period_samples(t, periods)
-    x = np.asarray(w.x.transpose("t", "s").values, dtype=float)[-M - 1 : -1]
-    y = np.asarray(w.y.transpose("t", "s").values, dtype=float)[-M - 1 : -1]
+    x = np.asarray(w.x.transpose("t", "s").values, dtype=float)[-M:]
+    y = np.asarray(w.y.transpose("t", "s").values, dtype=float)[-M:]
     s = np.asarray(w.s.values, dtype=float)
     xi = x - x[:, :1]
     if np.any(np.diff(xi, axis=1) <= 0):
@@ -217,7 +217,7 @@ def body_frame(ds: xr.Dataset, periods=None, stations: int = 101, xi_range: tupl
     return xr.DataArray(
         field,
         dims=("t", "xi"),
-        coords={"t": t[-M - 1 : -1], "xi": grid},
+        coords={"t": t[-M:], "xi": grid},
         name="y",
         attrs={"long_name": "vertical position at distance xi behind the leading edge", "units": "1"},
     )

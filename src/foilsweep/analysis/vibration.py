@@ -88,6 +88,8 @@ def vibration_amplitude(ds: xr.Dataset, periods=None) -> VibrationAmplitude:
     -------
     VibrationAmplitude
         Extremes refined between samples by a parabola through the three samples around the discrete one.
+        For a segment continued with ``restart=`` analysed over its whole length, the first period lacks
+        its start time (not saved), so an extreme falling exactly there is slightly underestimated.
     """
     _check_dataset(ds, ("y",), dims=("t", "s"))
     lo, _ = window_bounds(ds, periods)
@@ -107,8 +109,8 @@ def spectrum(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Spectrum of the free-end displacement over the window.
 
-    The window's samples over a whole number of periods (the last sample, which repeats the phase of the
-    first, left out) are transformed without tapering, so a component at an integer multiple of
+    The window's last samples over a whole number of periods (its first sample, which repeats the phase
+    of the last, left out) are transformed without tapering, so a component at an integer multiple of
     1/(window length) falls on one frequency bin exactly.
 
     Parameters
@@ -134,7 +136,7 @@ def spectrum(
     w = free_end(trailing(ds, periods))
     t = np.asarray(w.t.values, dtype=float)
     M = _whole_period_samples(t, periods)
-    return signal_spectrum(t[-M - 1 : -1], np.asarray(w[variable].values, dtype=float)[-M - 1 : -1], kind)
+    return signal_spectrum(t[-M:], np.asarray(w[variable].values, dtype=float)[-M:], kind)
 
 
 def _check_kind(kind: str) -> None:

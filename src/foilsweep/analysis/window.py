@@ -96,9 +96,14 @@ def _check_periods(periods, name: str = "periods") -> float | None:
 
 
 def _whole_period_samples(t: np.ndarray, periods=None) -> int:
-    """Number M of samples spanning the window's whole periods, the repeated last phase excluded."""
+    """Number M of trailing samples spanning the window's whole periods, each phase once.
+
+    The last M samples cover (t_end - whole, t_end]: for a closed window the first sample, which repeats
+    the last one's phase, is left out; a restarted segment (first saved time one spacing after its start)
+    has exactly these samples.
+    """
     h = _time_step(t)
-    whole = np.floor(t[-1] - t[0] + _TIME_TOL)
+    whole = np.floor(t[-1] - t[0] + h + _TIME_TOL * h)
     M = int(round(whole / h))
     if whole < 1 or M < 2:
         raise ValueError(f"periods={periods!r}: the window must hold at least one whole heave period")
@@ -109,7 +114,9 @@ def window_bounds(ds: xr.Dataset, periods=None) -> tuple[float, float]:
     """(t_lo, t_end) of the analysed window: the last ``periods`` periods, default the second half of the run.
 
     With ``periods=None`` the window is the last floor(duration / 2) whole periods (at least one period when
-    the run is at least one period long, else the whole run).
+    the run is at least one period long, else the whole run). ``periods`` may exceed the saved duration by
+    one sample spacing: a run continued with ``restart=`` does not repeat its start time, so its P periods
+    span P - dt_save; the window then lacks only its first sample.
     """
     _check_dataset(ds)
     t = np.asarray(ds.t.values, dtype=float)
@@ -120,13 +127,16 @@ def window_bounds(ds: xr.Dataset, periods=None) -> tuple[float, float]:
         p = np.floor(duration / 2 + _TIME_TOL)
         if p < 1:
             p = min(1.0, duration)
-    if p > duration + _TIME_TOL * h:
+    if p > duration + h * (1 + _TIME_TOL):
         raise ValueError(f"periods={periods!r} exceeds the run's duration {duration:.6g}")
     return float(t[-1] - p), float(t[-1])
 
 
 def trailing(ds: xr.Dataset, periods=None) -> xr.Dataset:
     """``ds`` restricted to its last ``periods`` heave periods (closed window, both ends included).
+
+    For a segment continued with ``restart=`` whose whole length is asked for, the window's first time is
+    not saved and the window starts at the first saved time.
 
     Parameters
     ----------
