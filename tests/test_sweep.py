@@ -176,7 +176,7 @@ def test_continuation_carries_state_along_two_branches(tmp_path):
     assert "continuation along B" in ds.attrs["protocol"]
 
 
-def test_continuation_resume_rebuilds_state_without_rewriting(tmp_path, monkeypatch):
+def test_continuation_resume_starts_from_the_stored_state(tmp_path, monkeypatch):
     config = copy.deepcopy(CONFIG)
     config["grid"]["B"] = [0.5, 1.0, 2.0]
     config["continuation"] = {"axis": "B", "directions": ["forward"]}
@@ -184,12 +184,31 @@ def test_continuation_resume_rebuilds_state_without_rewriting(tmp_path, monkeypa
     monkeypatch.setenv("FOILSWEEP_STANDIN_LOG", str(log))
     out = run(config, tmp_path / "c.zarr")
     complete = open_cube(out).load()
+    assert str(complete.restart_state.values[0, 1, 1, 0]).startswith("json:")
     status = zarr.open_array(str(out / "status"), mode="r+")
     status[0, 1, 2, 0] = 0  # the last point of the A = 0.2 branch is lost
     before = len(log_lines(log))
     run(config, out)
-    assert len(log_lines(log)) - before == 3  # two re-run to rebuild the state, one new
+    assert len(log_lines(log)) - before == 1  # only the lost point, from its neighbour's stored state
     xr.testing.assert_equal(open_cube(out).load().drop_vars("wall_time"), complete.drop_vars("wall_time"))
+
+
+def test_continuation_resume_without_stored_states_rebuilds_them(tmp_path, monkeypatch):
+    config = copy.deepcopy(CONFIG)
+    config["grid"]["B"] = [0.5, 1.0, 2.0]
+    config["continuation"] = {"axis": "B", "directions": ["forward"]}
+    log = tmp_path / "calls.log"
+    monkeypatch.setenv("FOILSWEEP_STANDIN_LOG", str(log))
+    out = run(config, tmp_path / "c.zarr")
+    complete = open_cube(out).load()
+    group = zarr.open_group(str(out), mode="r+")
+    del group["restart_state"]  # a cube written before states were stored
+    group["status"][0, 1, 2, 0] = 0
+    before = len(log_lines(log))
+    run(config, out)
+    assert len(log_lines(log)) - before == 3  # two re-run (not re-written) to rebuild the state, one new
+    again = open_cube(out).load()
+    xr.testing.assert_equal(again.drop_vars("wall_time"), complete.drop_vars(["wall_time", "restart_state"]))
 
 
 def test_a_continuation_branch_goes_on_from_its_last_converged_state(tmp_path):

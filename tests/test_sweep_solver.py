@@ -8,6 +8,7 @@ import functools
 import numpy as np
 import pytest
 import xarray as xr
+import zarr
 
 import foilsweep
 from foilsweep.sweep import normalize_config, open_cube, run_sweep
@@ -101,6 +102,14 @@ def test_continuation_with_the_solver_restarts_from_the_neighbour(tmp_path):
     np.testing.assert_allclose(float(forward.amplitude.sel(B=2.0)), expected["amplitude"], rtol=1e-12)
     # the two branches reach B = 2 by different histories, so they differ there (state was carried)
     assert float(forward.amplitude.sel(B=2.0)) != float(backward.amplitude.sel(B=2.0))
+    # lose the second forward point; the resumed run starts from the first one's stored state, exactly
+    out = tmp_path / "c.zarr"
+    zarr.open_array(str(out / "status"), mode="r+")[0, 0, 1, 0] = 0
+    run_sweep(config, out=out, scheduler="synchronous", progress=False)
+    again = open_cube(out).load()
+    xr.testing.assert_identical(
+        again.drop_vars("wall_time").drop_attrs(), ds.drop_vars("wall_time").drop_attrs()
+    )
 
 
 def test_initial_states_from_the_linear_model(tmp_path):

@@ -123,6 +123,10 @@ def cube_variables(config: dict) -> dict[str, VariableSpec]:
         "t_end": VariableSpec((), "float64", "final simulated time"),
         "wall_time": VariableSpec((), "float64", "wall-clock time of the point", units="s"),
     }
+    if config.get("continuation"):
+        v["restart_state"] = VariableSpec(
+            (), "object", "final solver state of the point, where its branch resumes (JSON + base64 npz)"
+        )
     store = config["store"]
     if store["spectrum"]:
         v["spectrum"] = VariableSpec(("frequency",), "float64", "amplitude spectrum of the free-end y")
@@ -251,7 +255,9 @@ class CubeWriter:
     def __init__(self, path: str | Path, config: dict, grid: Grid):
         self.path = Path(path)
         self.dims = grid.dims
-        self.specs = cube_variables(config)
+        present = set(zarr.open_group(str(self.path), mode="r", use_consolidated=False).array_keys())
+        # Only what the store holds: a cube from an older version may lack a newer variable.
+        self.specs = {k: v for k, v in cube_variables(config).items() if k in present}
         self.sizes = {d: len(v[0]) for d, v in extra_coords(config).items()}
 
     def point_dataset(self, values: dict) -> xr.Dataset:
@@ -295,6 +301,14 @@ class CubeWriter:
 def read_status(path: str | Path) -> np.ndarray:
     """The status array of a cube (0 pending, 1 converged, 2 failed), read without consolidated metadata."""
     return np.asarray(zarr.open_array(Path(path) / "status", mode="r")[...])
+
+
+def read_restart_state(path: str | Path, index: tuple[int, ...]) -> str | None:
+    """The stored ``restart_state`` text of one point, or None if the cube has no such variable."""
+    group = zarr.open_group(str(path), mode="r", use_consolidated=False)
+    if "restart_state" not in group:
+        return None
+    return str(group["restart_state"][tuple(index)])
 
 
 def read_attrs(path: str | Path) -> dict:

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import base64
+import io
+import json
 import time
 import traceback
 from collections.abc import Callable
@@ -14,7 +17,15 @@ from ..errors import ConvergenceError
 from .config import Point
 from .cube import CONVERGED, FAILED
 
-__all__ = ["PointFunction", "run_link", "run_single", "simulate_point", "warm_up"]
+__all__ = [
+    "PointFunction",
+    "decode_state",
+    "encode_state",
+    "run_link",
+    "run_single",
+    "simulate_point",
+    "warm_up",
+]
 
 #: ``point_function(parameters, config, restart) -> (values, state)``: ``parameters`` holds A, B, mu_t,
 #: mu_f; ``restart`` is the previous point's state in a continuation branch (None otherwise); ``values``
@@ -38,6 +49,41 @@ def _initial_state(config: dict, A: float, B: float, n: int) -> dict:
 def restart_state(ds: xr.Dataset) -> xr.Dataset:
     """The part of a trajectory that ``simulate(restart=...)`` needs: its ``restart_*`` state and attrs."""
     return ds[[name for name in ds.data_vars if name.startswith("restart_")]]
+
+
+def encode_state(state) -> str:
+    """A continuation state as text for the cube's ``restart_state``: a Dataset as JSON metadata + base64
+    npz (no pickle), anything else as JSON; "" for None. The Dataset's ``history`` attribute is dropped so
+    that equal runs store equal states."""
+    if state is None:
+        return ""
+    if not isinstance(state, xr.Dataset):
+        return "json:" + json.dumps(state)
+    arrays = {name: np.asarray(var.values) for name, var in state.variables.items()}
+    meta = {
+        "dims": {name: list(var.dims) for name, var in state.variables.items()},
+        "coords": list(state.coords),
+        "attrs": {k: v for k, v in state.attrs.items() if k != "history"},
+    }
+    buffer = io.BytesIO()
+    np.savez(buffer, **arrays)
+    head = json.dumps(meta, default=lambda o: o.item() if hasattr(o, "item") else str(o))
+    return "npz:" + head + "\n" + base64.b64encode(buffer.getvalue()).decode("ascii")
+
+
+def decode_state(text: str):
+    """Inverse of :func:`encode_state`."""
+    if not text:
+        return None
+    if text.startswith("json:"):
+        return json.loads(text[5:])
+    head, _, body = text[4:].partition("\n")
+    meta = json.loads(head)
+    with np.load(io.BytesIO(base64.b64decode(body)), allow_pickle=False) as data:
+        arrays = {name: data[name] for name in meta["dims"]}
+    coords = {c: (meta["dims"][c], arrays[c]) for c in meta["coords"]}
+    variables = {n: (d, arrays[n]) for n, d in meta["dims"].items() if n not in coords}
+    return xr.Dataset(variables, coords=coords, attrs=meta["attrs"])
 
 
 def simulate_point(parameters: dict, config: dict, restart: xr.Dataset | None = None):
@@ -132,5 +178,9 @@ def run_link(
     ``writer`` the point is written here (as in :func:`run_single`).
     """
     record, state = _run(point_function, point, config, carried)
-    state = state if record["status"] == CONVERGED else carried
+    if record["status"] == CONVERGED:
+        # Stored with the point, so a resumed branch starts here instead of re-running its beginning.
+        record["values"]["restart_state"] = encode_state(state)
+    else:
+        state = carried
     return (writer.write_record(record) if writer is not None else record), state

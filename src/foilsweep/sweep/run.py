@@ -31,11 +31,12 @@ from .cube import (
     consolidate,
     is_cube,
     read_attrs,
+    read_restart_state,
     read_status,
     update_attrs,
     write_template,
 )
-from .points import PointFunction, run_link, run_single, simulate_point, warm_up
+from .points import PointFunction, decode_state, run_link, run_single, simulate_point, warm_up
 from .progress import Progress, format_duration
 
 __all__ = ["FailedPointsError", "SweepError", "default_out", "plan_sweep", "run_sweep"]
@@ -138,7 +139,7 @@ def plan_sweep(
         else:
             per_point = per_step * config["periods"] * config["numerics"]["steps_per_period"]
             basis = f"measured: {per_step * 1e6:.1f} us per step over one period of the middle point"
-    to_run = _points_to_simulate(grid, read_status(out) if state.startswith("resume") else None)
+    to_run = _points_to_simulate(grid, read_status(out) if state.startswith("resume") else None, out)
     return {
         "name": config["name"],
         "out": str(out),
@@ -180,19 +181,32 @@ def _parallel_chains(grid: Grid, to_run: int) -> int:
     return len(grid.chains) if len(grid.chains[0]) > 1 else to_run
 
 
-def _chain_todo(chain: list[Point], status: np.ndarray | None) -> tuple[list[Point], set]:
-    """The prefix of a chain that must be simulated and the indices in it that must be written."""
+def _chain_todo(chain: list[Point], status: np.ndarray | None, out: Path | None = None):
+    """What to simulate of one chain: ``(todo, pending, carried)``.
+
+    ``todo`` is the stretch of the chain to simulate, ``pending`` the indices in it to write, ``carried``
+    the state the stretch starts from. A resumed continuation branch starts after its last finished point,
+    from the ``restart_state`` stored with its last converged one; a cube without stored states re-runs
+    the finished points before (deterministically, not re-written) to rebuild it.
+    """
     pending = {p.index for p in chain if status is None or status[p.index] == PENDING}
     if not pending:
-        return [], pending
+        return [], pending, None
+    first = min(i for i, p in enumerate(chain) if p.index in pending)
     last = max(i for i, p in enumerate(chain) if p.index in pending)
-    # A continuation branch has no stored states: the finished points before a pending one are re-run
-    # (deterministically, not re-written) to rebuild the state it starts from.
-    return chain[: last + 1], pending
+    if first == 0 or len(chain) == 1:
+        return chain[: last + 1], pending, None
+    converged = [p for p in chain[:first] if status[p.index] == CONVERGED]
+    if not converged:  # everything before failed: the branch starts afresh, as it did
+        return chain[first : last + 1], pending, None
+    text = read_restart_state(out, converged[-1].index) if out is not None else None
+    if text is None:
+        return chain[: last + 1], pending, None
+    return chain[first : last + 1], pending, decode_state(text)
 
 
-def _points_to_simulate(grid: Grid, status: np.ndarray | None) -> int:
-    return sum(len(_chain_todo(chain, status)[0]) for chain in grid.chains)
+def _points_to_simulate(grid: Grid, status: np.ndarray | None, out: Path | None = None) -> int:
+    return sum(len(_chain_todo(chain, status, out)[0]) for chain in grid.chains)
 
 
 def _prepare(out: Path, config: dict, grid: Grid, overwrite: bool) -> str:
@@ -243,8 +257,7 @@ def _failed_record(point: Point, message: str) -> dict:
 
 def _run_synchronous(pf: PointFunction, grid: Grid, config: dict, status, writer) -> Iterator[dict]:
     for chain in grid.chains:
-        todo, pending = _chain_todo(chain, status)
-        carried = None
+        todo, pending, carried = _chain_todo(chain, status, writer.path)
         for point in todo:
             target = writer if point.index in pending else None
             if len(chain) == 1:
@@ -261,8 +274,7 @@ def _run_distributed(client, pf: PointFunction, grid: Grid, config: dict, status
 
     futures = {}
     for chain in grid.chains:
-        todo, pending = _chain_todo(chain, status)
-        carried = None
+        todo, pending, carried = _chain_todo(chain, status, writer.path)
         for point in todo:
             target = writer if point.index in pending else None
             if len(chain) == 1:
