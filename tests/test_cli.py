@@ -88,6 +88,10 @@ def test_strict_exit_code_and_show(tmp_path, capsys, monkeypatch):
     assert "status: 0 pending, 2 converged, 2 failed of 4" in text
     assert "ConvergenceError" in text and "source: foilsweep" in text
     assert main(["show", str(tmp_path / "nowhere.zarr")]) == 2
+    monkeypatch.delenv("FOILSWEEP_STANDIN_FAIL_B")  # "the solver was fixed"
+    assert main([*args, "--strict"]) == 1  # failed points are finished: not retried by default
+    assert main([*args, "--strict", "--retry-failed"]) == 0
+    assert (open_cube(out).status.values == 1).all()
 
 
 def test_mismatched_config_is_refused_on_the_command_line(tmp_path, capsys):

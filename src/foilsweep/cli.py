@@ -44,6 +44,7 @@ def _parser() -> argparse.ArgumentParser:
         help="a dask_jobqueue.SLURMCluster option (queue=short, account=x, walltime=02:00:00)",
     )
     sweep.add_argument("--overwrite", action="store_true", help="replace a cube made from another config")
+    sweep.add_argument("--retry-failed", action="store_true", help="run the cube's failed points again")
     sweep.add_argument("--strict", action="store_true", help="exit with status 1 if any point failed")
     sweep.add_argument("--dry-run", action="store_true", help="print the grid size and estimated cost only")
     sweep.add_argument(
@@ -97,6 +98,7 @@ def _run_on_slurm(args, hook) -> None:
                 overwrite=args.overwrite,
                 strict=args.strict,
                 progress=not args.no_progress,
+                retry_failed=args.retry_failed,
                 client=client,
                 point_function=hook,
             )
@@ -144,6 +146,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             overwrite=args.overwrite,
             strict=args.strict,
             progress=not args.no_progress,
+            retry_failed=args.retry_failed,
             point_function=hook,
         )
         return EXIT_OK

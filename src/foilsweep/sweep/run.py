@@ -306,6 +306,7 @@ def run_sweep(
     strict: bool = False,
     progress: bool = True,
     *,
+    retry_failed: bool = False,
     client=None,
     point_function: PointFunction | None = None,
 ) -> Path:
@@ -328,6 +329,8 @@ def run_sweep(
         Raise :class:`FailedPointsError` at the end if any point failed.
     progress
         Draw the progress line and the final summary on stderr.
+    retry_failed
+        Run the cube's failed points again (e.g. after a solver fix or a lost worker), not only pending ones.
     client
         An existing ``dask.distributed.Client`` to run on (overrides ``workers`` and ``scheduler``).
     point_function
@@ -350,6 +353,8 @@ def run_sweep(
     out = Path(out) if out is not None else default_out(config)
     mode = _prepare(out, config, grid, overwrite)
     status = read_status(out)
+    if retry_failed:
+        status = np.where(status == FAILED, PENDING, status).astype(status.dtype)
     finished = int(np.count_nonzero(status != PENDING))
     writer = CubeWriter(out, config, grid)
     pf = point_function or simulate_point
