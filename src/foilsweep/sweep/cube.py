@@ -393,6 +393,8 @@ def describe_cube(path: str | Path) -> str:
     for idx in failed[:5]:
         where = ", ".join(f"{d}={ds[d].values[i]}" for d, i in zip(ds["status"].dims, idx, strict=True))
         lines.append(f"    failed at {where}: {ds['message'].values[tuple(idx)]}")
+    if len(failed) > 5:
+        lines.append(f"    ... and {len(failed) - 5} more failed points (see the variable `message`)")
     others = [v for v in ds.data_vars if v not in ("status", "message")]
     lines.append("  variables: " + ", ".join(others))
     for key in ("source", "base", "initial", "protocol", "numerics"):
