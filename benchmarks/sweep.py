@@ -10,7 +10,11 @@ exactly that cost instead. Printed:
 - the per-point overhead (scheduling, transfer, the worker's zarr region write, template and
   consolidation) as a fraction of the point's cost, from the 1-worker run, and the zarr write alone.
 
-Usage: ``python benchmarks/sweep.py [--seconds 1.0] [--points-per-worker 8] [--standin]``.
+Every timing is the best of several (``--repeat``), and the load average is printed before and after: on a
+shared machine the other processes' load, not the sweep machinery, decides the figures, so compare them only
+on a quiet one.
+
+Usage: ``python benchmarks/sweep.py [--seconds 1.0] [--points-per-worker 8] [--repeat 2] [--standin]``.
 """
 
 from __future__ import annotations
@@ -71,7 +75,7 @@ def time_serial(point_function, config: dict, repeats: int) -> float:
         start = time.perf_counter()
         point_function(parameters, config, None)
         times.append(time.perf_counter() - start)
-    return statistics.median(times)
+    return min(times)
 
 
 def calibrate(seconds: float) -> int:
@@ -87,6 +91,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--seconds", type=float, default=1.0, help="target cost of one point")
     parser.add_argument("--points-per-worker", type=int, default=8)
+    parser.add_argument("--repeat", type=int, default=2, help="runs per worker count; the best is kept")
     parser.add_argument("--standin", action="store_true", help="CPU-bound stand-in points, not the solver")
     args = parser.parse_args()
 
@@ -100,14 +105,13 @@ def main() -> None:
         periods = calibrate(args.seconds)
         kind = f"solver points (n = 64, 400 steps/period, {periods} periods)"
     serial = time_serial(point_function, config_for(1, periods), 3)
-    print(f"{kind}: serial cost {serial:.3f} s per point (median of 3, no dask, no zarr)")
+    print(f"{kind}: serial cost {serial:.3f} s per point (best of 3, no dask, no zarr)")
 
-    rates = {}
-    overhead = None
+    hook = point_function if args.standin else None
+    walls: dict[int, float] = {}
     with tempfile.TemporaryDirectory() as tmp:
         for workers in (1, 2):
             points = args.points_per_worker * workers
-            config = config_for(points, periods)
             cluster = LocalCluster(
                 n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0"
             )
@@ -118,36 +122,40 @@ def main() -> None:
                     out=Path(tmp) / f"warm{workers}.zarr",
                     client=client,
                     progress=False,
-                    point_function=point_function if args.standin else None,
+                    point_function=hook,
                 )
-                start = time.perf_counter()
-                run_sweep(
-                    config,
-                    out=Path(tmp) / f"bench{workers}.zarr",
-                    client=client,
-                    progress=False,
-                    point_function=point_function if args.standin else None,
-                )
-                wall = time.perf_counter() - start
+                for k in range(args.repeat):
+                    start = time.perf_counter()
+                    run_sweep(
+                        config_for(points, periods),
+                        out=Path(tmp) / f"bench{workers}-{k}.zarr",
+                        client=client,
+                        progress=False,
+                        point_function=hook,
+                    )
+                    walls[workers] = min(walls.get(workers, float("inf")), time.perf_counter() - start)
             cluster.close()
-            rates[workers] = points / wall
-            efficiency = points * serial / (workers * wall)
-            line = (
-                f"{workers} worker(s): {points} points in {wall:.2f} s = {rates[workers]:.3f} points/s, "
-                f"parallel efficiency {100 * efficiency:.1f} %"
-            )
-            if workers > 1:
-                line += (
-                    f" ({100 * rates[workers] / (workers * rates[1]):.1f} % of {workers} x the 1-worker rate)"
-                )
-            print(line)
-            if workers == 1:
-                overhead = (wall / points - serial) / serial
         write = time_writes(point_function, periods, Path(tmp))
+    # the machine may be shared: a second serial measurement, and the best of both
+    serial = min(serial, time_serial(point_function, config_for(1, periods), 3))
+    print(f"serial cost after the runs, best of all: {serial:.3f} s per point")
+    rate1 = args.points_per_worker / walls[1]
+    for workers, wall in walls.items():
+        points = args.points_per_worker * workers
+        rate = points / wall
+        line = (
+            f"{workers} worker(s): {points} points in {wall:.2f} s (best of {args.repeat}) = {rate:.3f} "
+            f"points/s, parallel efficiency {100 * points * serial / (workers * wall):.1f} %"
+        )
+        if workers > 1:
+            line += f" ({100 * rate / (workers * rate1):.1f} % of {workers} x the 1-worker rate)"
+        print(line)
+    overhead = (walls[1] / args.points_per_worker - serial) / serial
     print(
-        f"per-point overhead (scheduling + transfer + zarr write, 1-worker run): {100 * overhead:.1f} %"
-        f" of a point; the zarr region write alone {1000 * write:.1f} ms = {100 * write / serial:.1f} %"
+        f"per-point overhead (scheduling + transfer + zarr write, 1-worker run): {100 * overhead:.1f} % of a"
+        f" point; the zarr region write alone {1000 * write:.1f} ms = {100 * write / serial:.1f} %"
     )
+    print(f"load average at the end: {', '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
 if __name__ == "__main__":
