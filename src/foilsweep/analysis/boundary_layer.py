@@ -12,9 +12,10 @@ and curvature kappa = theta_s, d/dx = sec(theta) d/ds gives exactly
 
 so only theta, kappa and two s-derivatives of kappa are needed, taken by 9-point finite differences on the
 uniform nodes (eighth order inside, one-sided near the ends). The curvature is best taken from the
-trajectory's own ``kappa`` (two differentiations fewer); from the shape alone the end nodes lose accuracy at
-coarse n (about 1e-2 relative in y_xxxx at n = 64 on a smooth test shape, 2e-4 at n = 128). All lengths are
-in foil lengths.
+trajectory's own ``kappa`` (two differentiations fewer). Measured on a smooth test shape with slopes up
+to 0.6, relative to max |y_xxxx|: from the shape alone 1e-1 (n = 32), 8e-4 (n = 64), 2e-4 (n = 128) at
+the end nodes and 1e-5 inside at n = 64; with the curvature given 7e-3, 2e-4, 2e-7 at the ends. All
+lengths are in foil lengths.
 """
 
 from __future__ import annotations
