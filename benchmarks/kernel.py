@@ -39,14 +39,13 @@ def compile_time() -> float:
         return float(out.stdout.strip().splitlines()[-1])
 
 
-def peak_memory_mb(periods: int, n: int) -> float:
-    """Peak RSS growth (MB) of a long run over the interpreter with everything imported, and Dataset size."""
+def peak_memory_mb(periods: int, n: int):
+    """Peak memory (MB) numpy allocates during a long run (tracemalloc), and the Dataset's size."""
     code = (
-        "import resource, foilsweep; foilsweep.simulate(A=0.1, B=1.0, mu_t=1.0, n=16, periods=0.1); "
-        "base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss; "
+        "import tracemalloc, foilsweep; foilsweep.simulate(A=0.1, B=1.0, mu_t=1.0, n=16, periods=0.1); "
+        "tracemalloc.start(); "
         f"ds = foilsweep.simulate(A=0.1, B=1.0, mu_t=1.0, n={n}, periods={periods}); "
-        "peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss; "
-        "print(base / 1024, (peak - base) / 1024, ds.nbytes / 2**20)"
+        "print(tracemalloc.get_traced_memory()[1] / 2**20, ds.nbytes / 2**20)"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     return tuple(float(v) for v in out.stdout.split())
@@ -119,9 +118,9 @@ def main() -> None:
         scipy_step, scipy_nev = scipy_path(case, ds, args.scipy_steps)
         print(f"{n:>4} {per_step * 1e6:>9.1f} {iters:>9.2f} {nev:>9.2f} {per_step * 400:>9.4f} "
               f"{scipy_step * 1e6:>13.0f} {scipy_nev:>15.1f} {scipy_step / per_step:>9.0f}")  # fmt: skip
-    base, growth, nbytes = peak_memory_mb(200, 64)
-    print(f"200 periods at n=64, default save_every: memory growth {growth:.0f} MB over the {base:.0f} MB "
-          f"of the loaded interpreter (Dataset {nbytes:.0f} MB)")  # fmt: skip
+    peak, nbytes = peak_memory_mb(200, 64)
+    print(f"200 periods at n=64, default save_every: peak traced allocation {peak:.0f} MB "
+          f"(Dataset {nbytes:.0f} MB)")  # fmt: skip
 
 
 if __name__ == "__main__":

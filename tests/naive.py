@@ -30,7 +30,8 @@ def unit_velocity_mean(u0, u1, eps=0.0):
     """Mean over sigma in [0,1] of u/sqrt(|u|^2+eps^2), u = u0 + sigma (u1 - u0), by textbook antiderivatives.
 
     With Q = p s^2 + q s + r:  int ds/sqrt(Q) = asinh((2 p s + q)/sqrt(4 p r - q^2)) / sqrt(p)  and
-    int s ds/sqrt(Q) = sqrt(Q)/p - q/(2p) int ds/sqrt(Q). Valid only when p > 0 and 4 p r > q^2.
+    int s ds/sqrt(Q) = sqrt(Q)/p - q/(2p) int ds/sqrt(Q), for p > 0 and 4 p r > q^2; the constant
+    velocity (p = 0) is done directly and a line through zero (4 p r = q^2) by quadrature.
     """
     u0 = np.asarray(u0, dtype=float)
     w = np.asarray(u1, dtype=float) - u0
@@ -38,8 +39,18 @@ def unit_velocity_mean(u0, u1, eps=0.0):
     q = 2.0 * (u0 @ w)
     r = u0 @ u0 + eps**2
     disc = 4.0 * p * r - q * q
-    if p <= 0 or disc <= 0:
-        raise ValueError("degenerate interval: the naive formula does not apply")
+    if p == 0:
+        norm = np.sqrt(r)
+        return u0 / norm if norm > 0 else 0.0 * u0  # constant velocity over the interval
+    if disc <= 0:  # a line through zero velocity with eps = 0: fall back on adaptive quadrature
+        from scipy.integrate import quad
+
+        def f(s, k):
+            u = u0 + s * w
+            norm = np.sqrt(u @ u)
+            return u[k] / norm if norm > 0 else 0.0
+
+        return np.array([quad(f, 0.0, 1.0, args=(k,), limit=200)[0] for k in range(2)])
 
     def prim1(s):
         return np.arcsinh((2.0 * p * s + q) / np.sqrt(disc)) / np.sqrt(p)
