@@ -92,13 +92,19 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=1.0, help="target cost of one point")
     parser.add_argument("--points-per-worker", type=int, default=8)
     parser.add_argument("--repeat", type=int, default=2, help="runs per worker count; the best is kept")
-    parser.add_argument("--standin", action="store_true", help="CPU-bound stand-in points, not the solver")
+    parser.add_argument(
+        "--standin",
+        choices=["busy", "sleep"],
+        help="stand-in points instead of the solver: CPU-bound (busy) or sleeping (sleep, which "
+        "isolates the machinery's overhead from CPU contention on a shared machine)",
+    )
     args = parser.parse_args()
 
     print(f"cores: {os.cpu_count()}, load average: {', '.join(f'{x:.2f}' for x in os.getloadavg())}")
     if args.standin:
-        point_function = functools.partial(synthetic_point, seconds=args.seconds, busy=True)
-        periods, kind = 10, f"stand-in points (busy {args.seconds} s)"
+        busy = args.standin == "busy"
+        point_function = functools.partial(synthetic_point, seconds=args.seconds, busy=busy)
+        periods, kind = 10, f"stand-in points ({args.standin} {args.seconds} s)"
     else:
         warm_up(BASE)
         point_function = simulate_point

@@ -225,6 +225,9 @@ def write_template(path: str | Path, config: dict, grid: Grid) -> None:
             data = da.zeros(shape, dtype=spec.dtype, chunks=chunks)
         ds[name] = (dims, data, spec.attrs)
         encoding[name] = {"chunks": chunks}
+        if not spec.dims:
+            # One value per chunk: compressing it costs time (~15 % of a point's write) and saves nothing.
+            encoding[name]["compressors"] = None
     ds.attrs.update(_attrs(config, config_fingerprint(config)))
     ds.to_zarr(tmp, mode="w-", compute=False, zarr_format=ZARR_FORMAT, consolidated=False, encoding=encoding)
     if path.exists():
