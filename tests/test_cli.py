@@ -182,3 +182,13 @@ def test_sigkill_mid_sweep_loses_only_points_in_flight_and_resumes(tmp_path, mon
         resumed.drop_vars("wall_time").drop_attrs(), expected.drop_vars("wall_time").drop_attrs()
     )
     assert resumed.attrs["config"] == expected.attrs["config"]
+
+
+def test_the_tiny_example_runs_with_the_solver(tmp_path, capsys):
+    example = Path(__file__).resolve().parents[1] / "config" / "examples" / "tiny.yaml"
+    out = tmp_path / "tiny.zarr"
+    assert main(["sweep", str(example), "--out", str(out), "--scheduler", "synchronous", "--strict"]) == 0
+    err = capsys.readouterr().err
+    assert "4/4 done, 0 failed" in err and "4 converged, 0 failed" in err
+    ds = xr.open_zarr(out)
+    assert (ds.status.values == 1).all() and np.isfinite(ds.amplitude.values).all()
