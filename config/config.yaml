@@ -71,18 +71,18 @@ profiles:
         window: 10
       resonance_A:
         grid:
-          B: {start: 0.006, stop: 10.0, num: 20}
-        periods: 30
+          B: {start: 0.008, stop: 10.0, num: 18}
+        periods: 60                                # per continuation step: mu = 0.1 settles slowly
         window: 10
       resonance_A_zoom:
         grid:
           B: {start: 2.6, stop: 3.6, num: 11}      # steps of 0.1: B = 3.0 and 3.1 bracket the paper's 3.05
-        periods: 30
+        periods: 40
         window: 10
       swim_mu_t:
         grid:
           B: {start: 0.1, stop: 100.0, num: 13}
-        periods: 80
+        periods: 120
         window: 20
       swim_modes:
         periods: 80
@@ -91,13 +91,13 @@ profiles:
       mut_scaling:
         grid:
           mu_t: {start: 1.0, stop: 1000.0, num: 7}
-        periods: 80
+        periods: 160                               # mu_f = 0.01: -u still rising; see scaling.speed_change
         window: 20
       boundary_layer:
         grid:
           mu_t: [10.0, 30.0, 100.0, 300.0]
         numerics: {n: 64, steps_per_period: 400}
-        periods: 80
+        periods: 160
         window: 20
       swim_A:
         grid:

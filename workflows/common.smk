@@ -31,6 +31,14 @@ def effective_sweep(sweep):
     return _EFFECTIVE[sweep]
 
 
+def effective_sweep_text(sweep):
+    """The effective sweep config as the YAML text written to results/configs/<sweep>.yaml."""
+    import yaml
+
+    header = f"# {paths.sweep_source(sweep)} under profile {config['profile']!r}\n"
+    return header + yaml.safe_dump(_EFFECTIVE[sweep], sort_keys=False)
+
+
 def _plans():
     from foilsweep.sweep import plan_sweep
 

@@ -16,6 +16,8 @@ rule figure:
         png=paths.figure("{label}", "png"),
     log:
         paths.log("figure", "{label}"),
+    benchmark:
+        paths.benchmark("figure", "{label}"),
     params:
         python=PYTHON,
         cubes=lambda wildcards, input: " ".join(f"{k}={v}" for k, v in input.items() if k not in ("code", "script")),

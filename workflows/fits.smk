@@ -10,6 +10,8 @@ rule fit:
         paths.fit("{fit}"),
     log:
         paths.log("fit", "{fit}"),
+    benchmark:
+        paths.benchmark("fit", "{fit}"),
     params:
         python=PYTHON,
         options=lambda wildcards: json.dumps(config["fits"]),

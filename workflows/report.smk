@@ -6,6 +6,7 @@ rule report:
         figures=figure_files(),
         fits=[paths.fit(name) for name in paths.FIT_INPUTS],
         cubes=[paths.cube(s) for s in SWEEPS],
+        benchmarks=[paths.benchmark("cube", s) for s in SWEEPS],
         claims=paths.CLAIMS,
         script=f"{SCRIPTS}/report.py",
     output:
@@ -19,4 +20,5 @@ rule report:
     localrule: True
     shell:
         "{params.python} {input.script} --claims {input.claims} --profile {params.profile}"
-        " --figures {params.figures} --fits {input.fits} --cubes {input.cubes} --out {output} > {log} 2>&1"
+        " --figures {params.figures} --fits {input.fits} --cubes {input.cubes}"
+        " --benchmarks {input.benchmarks} --out {output} > {log} 2>&1"

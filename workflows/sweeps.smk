@@ -2,23 +2,19 @@
 
 
 rule sweep_config:
-    """Write the sweep config that runs under the active profile (source + profile overrides)."""
+    """Write the sweep config that runs under the active profile (source + profile overrides). A shell job on
+    purpose: a run: job would start a second snakemake process that parses the whole workflow again."""
     input:
         source=paths.sweep_source("{sweep}"),
     output:
         paths.sweep_config("{sweep}"),
     params:
-        config=lambda wildcards: json.dumps(effective_sweep(wildcards.sweep), sort_keys=True),
+        text=lambda wildcards: effective_sweep_text(wildcards.sweep),
     wildcard_constraints:
         sweep="|".join(SWEEPS),
     localrule: True
-    run:
-        import yaml
-
-        Path(output[0]).parent.mkdir(parents=True, exist_ok=True)
-        with open(output[0], "w") as handle:
-            handle.write(f"# {paths.sweep_source(wildcards.sweep)} under profile {config['profile']!r}\n")
-            yaml.safe_dump(json.loads(params.config), handle, sort_keys=False)
+    shell:
+        "printf '%s' {params.text:q} > {output}"
 
 
 rule cube:
@@ -30,6 +26,8 @@ rule cube:
         directory(paths.cube("{sweep}")),
     log:
         paths.log("cube", "{sweep}"),
+    benchmark:
+        paths.benchmark("cube", "{sweep}"),
     params:
         python=PYTHON,
         partial=paths.partial_cubes(),

@@ -6,7 +6,7 @@ grid:
   B: {start: 0.005, stop: 10.0, num: 100, spacing: log}
   mu_t: [0.1]
   mu_f: same
-periods: 60           # per continuation step
+periods: 100           # per continuation step
 window: 20
 initial: rest
 continuation: {axis: B, directions: [forward, backward]}

@@ -6,7 +6,7 @@ grid:
   B: {start: 2.5, stop: 4.0, num: 31, spacing: linear}   # steps of 0.05: B = 3.05 is a node
   mu_t: [0.1]
   mu_f: same
-periods: 60
+periods: 100
 window: 20
 initial: rest
 continuation: {axis: B, directions: [forward, backward]}

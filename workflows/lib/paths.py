@@ -37,6 +37,11 @@ def log(rule: str, name: str) -> str:
     return f"{RESULTS}/logs/{rule}/{name}.log"
 
 
+def benchmark(rule: str, name: str) -> str:
+    """snakemake's per-job timing (wall s, max RSS, CPU s) of one job, read back by the report."""
+    return f"{RESULTS}/benchmarks/{rule}/{name}.tsv"
+
+
 REPORT = f"{RESULTS}/report.md"
 CLAIMS = "workflows/report/claims.yaml"
 FIGURE_EXTENSIONS = ("pdf", "png")

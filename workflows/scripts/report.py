@@ -82,6 +82,19 @@ def _cube_summary(path: str) -> dict:
     )
 
 
+def _job_seconds(paths: list[str]) -> dict[str, tuple[float, float]]:
+    """Wall and CPU seconds of each job from snakemake benchmark files (name = file stem)."""
+    out = {}
+    for path in paths:
+        rows = Path(path).read_text().splitlines()
+        if len(rows) < 2:
+            continue
+        header, last = rows[0].split("\t"), rows[-1].split("\t")
+        record = dict(zip(header, last, strict=False))
+        out[Path(path).stem] = (float(record.get("s", "nan")), float(record.get("cpu_time", "nan")))
+    return out
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--claims", required=True)
@@ -89,6 +102,9 @@ def main(argv=None) -> int:
     parser.add_argument("--figures", nargs="+", required=True)
     parser.add_argument("--fits", nargs="*", default=[])
     parser.add_argument("--cubes", nargs="*", default=[])
+    parser.add_argument(
+        "--benchmarks", nargs="*", default=[], help="snakemake benchmark TSVs of the cube jobs"
+    )
     parser.add_argument("--out", required=True)
     args = parser.parse_args(argv)
     with open(args.claims) as handle:
@@ -136,23 +152,27 @@ def main(argv=None) -> int:
             "",
         ]
     if args.cubes:
+        jobs = _job_seconds(args.benchmarks)
         lines += [
             "## Cubes behind the figures",
             "",
-            "| cube | points | converged | failed | summed wall time (s) | protocol |",
-            "|---|---|---|---|---|---|",
+            "| cube | points | converged | failed | simulation s (sum over points) | job wall s | protocol |",
+            "|---|---|---|---|---|---|---|",
         ]
         total = 0.0
         for path in args.cubes:
             c = _cube_summary(path)
             total += c["wall"] if math.isfinite(c["wall"]) else 0.0
+            wall = jobs.get(c["name"], (float("nan"), float("nan")))[0]
             lines.append(
                 f"| {c['name']} | {c['points']} | {c['converged']} | {c['failed']} | {c['wall']:.1f} | "
-                f"{c['protocol']} |"
+                f"{wall:.1f} | {c['protocol']} |"
             )
+        job_total = sum(v[0] for v in jobs.values() if math.isfinite(v[0]))
         lines += [
             "",
-            f"Summed simulation wall time over all points: {total:.1f} s (single-core seconds).",
+            f"Simulation time summed over all points: {total:.1f} single-core s; the sweep jobs' wall times"
+            f" summed: {job_total:.1f} s (jobs run side by side up to --cores).",
             "",
         ]
     out.parent.mkdir(parents=True, exist_ok=True)
