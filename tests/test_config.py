@@ -65,7 +65,9 @@ def test_minimal_design_config_is_valid():
         ("grid.A", [0.1, 0.1], "grid.A[1]: repeats the value 0.1"),
         ("grid.A", [-0.1], "grid.A[0]: A must be at least 0, got -0.1"),
         ("grid.B", [0.0, 1.0], "grid.B[0]: B must be greater than 0, got 0.0"),
-        ("grid.mu_t", 3, "grid.mu_t: must be a list or a mapping, got 3"),
+        ("grid.mu_t", "3", "grid.mu_t: must be a list or a mapping or a number, got '3'"),
+        ("grid.mu_t", -3, "grid.mu_t: mu_t must be at least 0, got -3"),
+        ("grid.mu_t", True, "grid.mu_t: must be a list or a mapping or a number, got true"),
         ("grid.mu_t", [float("nan")], "grid.mu_t[0]: must be a finite number"),
         ("grid.mu_f", "sane", "grid.mu_f: must be 'same'"),
         ("grid.B.stop", ..., "grid.B.stop: required key is missing"),
@@ -186,6 +188,9 @@ def test_grid_expansion_lists_ranges_and_same():
     assert {p.mu_f for p in grid.points} == {0.01, 0.1}
     one = expand_grid(with_change("grid.B", {"start": 2, "stop": 9, "num": 1}))
     np.testing.assert_array_equal(one.coords["B"], [2.0])
+    scalar = expand_grid(with_change("grid.B", 2.5))  # a bare number is a one-value axis
+    np.testing.assert_array_equal(scalar.coords["B"], [2.5])
+    assert scalar.dims == ("A", "B", "mu_t")
 
 
 def test_continuation_grid_has_branches_in_both_orders():

@@ -228,7 +228,9 @@ class Grid:
 
 
 def axis_values(spec: Any) -> np.ndarray:
-    """The values of one grid axis: a list as given, or a {start, stop, num, spacing} range."""
+    """The values of one grid axis: a list as given, a {start, stop, num, spacing} range, or one number."""
+    if isinstance(spec, (int, float)) and not isinstance(spec, bool):
+        return np.array([float(spec)])
     if isinstance(spec, dict):
         start, stop, num = float(spec["start"]), float(spec["stop"]), int(spec["num"])
         if num == 1:
@@ -347,7 +349,8 @@ def _describe(error: jsonschema.ValidationError) -> list[str]:
     if kind == "enum":
         return [f"{path}: must be one of {', '.join(map(str, arg))}; got {_show(value)}"]
     if kind == "const":
-        return [f"{path}: must be {arg!r} or an axis (a list or a start/stop/num range); got {_show(value)}"]
+        return [f"{path}: must be {arg!r} or an axis (a list, a start/stop/num range or a number); "
+                f"got {_show(value)}"]
     if kind == "minimum":
         if sch.get("type") == "integer" and arg == 1:
             return [f"{path}: must be a positive integer, got {_show(value)}"]
@@ -425,6 +428,14 @@ def _axis_problems(path: str, name: str, spec, problems: list[str]):
     def bad(v):
         return v <= bound if strict else v < bound
 
+    if _finite_number(spec):
+        if bad(spec):
+            problems.append(f"{path}: {name} must be {relation} {bound:g}, got {spec!r}")
+            return None
+        return [spec]
+    if isinstance(spec, float):
+        problems.append(f"{path}: must be a finite number, got {spec!r}")
+        return None
     if isinstance(spec, list):
         if not spec or not all(_finite_number(v) for v in spec):
             for i, v in enumerate(spec):
