@@ -93,6 +93,11 @@ profiles:
           mu_t: {start: 1.0, stop: 1000.0, num: 7}
         periods: 160                               # mu_f = 0.01: -u still rising; see scaling.speed_change
         window: 20
+      mut_scaling_short:
+        grid:
+          mu_t: {start: 1.0, stop: 1000.0, num: 7}
+        periods: 60                                # same grid, 60 vs 160 periods: exponent vs run length
+        window: 20
       boundary_layer:
         grid:
           mu_t: [10.0, 30.0, 100.0, 300.0]

@@ -154,7 +154,8 @@ def cubes_for(label: str) -> dict:
         "SwimBvsMut": lambda: dict(cube=c(0.1, B_LOG * 10, [0.3, 1, 10, 100], mu_f=[0.01], base="free")),
         "SwimMode": lambda: dict(cube=c(0.1, [0.5, 2.5, 10], [1, 10, 100], mu_f=[0.01], base="free")),
         "mutscaling": lambda: dict(
-            cube=c(0.1, [1, 5, 10, 100], [1, 3, 10, 30, 100, 300], mu_f=[0.01], base="free")
+            cube=c(0.1, [1, 5, 10, 100], [1, 3, 10, 30, 100, 300], mu_f=[0.01], base="free", periods=30),
+            short_cube=c(0.1, [1, 5, 10, 100], [1, 3, 10, 30, 100, 300], mu_f=[0.01], base="free"),
         ),
         "boundarylayer": lambda: dict(cube=c(0.1, 10.0, [10, 30, 100, 300], mu_f=[0.01], base="free", n=32)),
         "SwimBvsA": lambda: dict(cube=c([0.03, 0.1, 0.3], B_LOG * 10, [1, 100], mu_f=[0.01], base="free")),

@@ -161,7 +161,12 @@ def test_dry_run_on_the_ci_profile(tmp_path):
     result = snakemake(target, "-n", "--cores", "2", "--configfile", "config/ci.yaml", timeout=120)
     assert result.returncode == 0, result.stderr[-3000:]
     out = result.stdout + result.stderr
-    for rule, count in (("cube", 16), ("figure", 14), ("fit", len(paths.FIT_INPUTS)), ("report", 1)):
+    for rule, count in (
+        ("cube", len(paths.all_sweeps())),
+        ("figure", 14),
+        ("fit", len(paths.FIT_INPUTS)),
+        ("report", 1),
+    ):
         assert any(line.split()[:2] == [rule, str(count)] for line in out.splitlines()), (rule, out[-2000:])
 
 

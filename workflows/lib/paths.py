@@ -58,7 +58,7 @@ FIGURE_INPUTS: dict[str, dict[str, str | list[str]]] = {
     "resonanceA": {"cube": "resonance_A", "zoom_cube": "resonance_A_zoom"},
     "SwimBvsMut": {"cube": "swim_mu_t"},
     "SwimMode": {"cube": "swim_modes"},
-    "mutscaling": {"cube": "mut_scaling"},
+    "mutscaling": {"cube": "mut_scaling", "short_cube": "mut_scaling_short"},
     "boundarylayer": {"cube": "boundary_layer"},
     "SwimBvsA": {"cube": "swim_A"},
     "SwimModeA": {"cube": "swim_modes_A"},
@@ -70,7 +70,7 @@ FIT_INPUTS: dict[str, dict[str, str]] = {
     "resonance": {"cube": "resonance_mu"},
     "bistability": {"cube": "resonance_A_zoom"},
     "swimming": {"cube": "swim_mu_t"},
-    "scaling": {"cube": "mut_scaling"},
+    "scaling": {"cube": "mut_scaling", "short": "mut_scaling_short"},
     "boundary_layer": {"cube": "boundary_layer"},
 }
 

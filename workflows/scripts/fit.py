@@ -241,9 +241,12 @@ def fit_swimming(cube, options) -> list[dict]:
     return out
 
 
-def fit_scaling(cube, options) -> list[dict]:
+def fit_scaling(cube, options, short=None) -> list[dict]:
     mu_t_min = float(options.get("mu_t_min", 10.0))
     fits = scaling_fits(cube, mu_t_min=mu_t_min)
+    short_fits = scaling_fits(short, mu_t_min=mu_t_min) if short is not None else {}
+    periods = cube.attrs.get("periods", "?")
+    short_periods = short.attrs.get("periods", "?") if short is not None else None
     out = []
     for b, fit in fits.items():
         for key, paper, text in (("speed", 0.25, "-u ~ mu_t^(1/4)"), ("power", 5 / 12, "P ~ mu_t^(5/12)")):
@@ -251,7 +254,7 @@ def fit_scaling(cube, options) -> list[dict]:
             out.append(
                 quantity(
                     f"scaling.B{fmt(b)}.{key}_exponent",
-                    f"exponent of {key} vs mu_t, B = {fmt(b)}",
+                    f"exponent of {key} vs mu_t, B = {fmt(b)}, {periods} periods",
                     f["exponent"],
                     interval=f["interval"],
                     paper=paper,
@@ -261,6 +264,21 @@ def fit_scaling(cube, options) -> list[dict]:
                     note=f"{f['points']} points with mu_t >= {fmt(mu_t_min)}",
                 )
             )
+            if b in short_fits:
+                g = short_fits[b][key]
+                out.append(
+                    quantity(
+                        f"scaling.B{fmt(b)}.{key}_exponent_short",
+                        f"exponent of {key} vs mu_t, B = {fmt(b)}, {short_periods} periods",
+                        g["exponent"],
+                        interval=g["interval"],
+                        paper=paper,
+                        check="within",
+                        tolerance=0.05,
+                        paper_text=text,
+                        note=f"change with run length: {f['exponent'] - g['exponent']:+.3g}",
+                    )
+                )
     cube1 = only(cube, keep=("B", "mu_t"))
     drift = np.abs(cube1["speed_drift"].values) * float(cube.attrs.get("window", 1))
     speed = np.abs(cube1["speed"].values)

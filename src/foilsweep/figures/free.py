@@ -183,10 +183,12 @@ def scaling_fits(cube: xr.Dataset, mu_t_min: float = 10.0) -> dict:
 
 
 @styled
-def plot_mutscaling(cube: xr.Dataset, mu_t_min: float = 10.0) -> Figure:
+def plot_mutscaling(cube: xr.Dataset, mu_t_min: float = 10.0, short_cube: xr.Dataset | None = None) -> Figure:
     """fig:mutscaling: (a) log10(-u) and (b) log10(P) vs log10 mu_t for each B, with the paper's
-    mu_t^(1/4) and mu_t^(5/12) laws dashed and the exponents fitted over mu_t >= mu_t_min in the legend."""
+    mu_t^(1/4) and mu_t^(5/12) laws dashed and the exponents fitted over mu_t >= mu_t_min in the legend.
+    ``short_cube`` (same grid, shorter run) is drawn with open markers: how much the run length matters."""
     cube = only(cube, keep=("B", "mu_t"))
+    short = only(short_cube, keep=("B", "mu_t")) if short_cube is not None else None
     fits = scaling_fits(cube, mu_t_min)
     fig, axes = new_figure(1, 2, (7.2, 3.3))
     mu_t = values(cube, "mu_t")
@@ -213,6 +215,19 @@ def plot_mutscaling(cube: xr.Dataset, mu_t_min: float = 10.0) -> Figure:
             )
             if ok.any():
                 top.append(np.log10(v[ok]).max())
+            if short is not None and float(b) in values(short, "B"):
+                sp = short.sel(B=b)
+                sv = sp[variable].values.astype(float)
+                sok = converged(sp).values & (sv > 0)
+                ax.plot(
+                    np.log10(values(sp, "mu_t")[sok]),
+                    np.log10(sv[sok]),
+                    ":o",
+                    markersize=3,
+                    markerfacecolor="none",
+                    color=f"C{k}",
+                    linewidth=0.7,
+                )
         if top and mu_t.size > 1:
             lx = np.log10(np.array([max(mu_t.min(), mu_t_min), mu_t.max()]))
             ax.plot(
@@ -228,8 +243,11 @@ def plot_mutscaling(cube: xr.Dataset, mu_t_min: float = 10.0) -> Figure:
         ax.legend(loc="upper left", fontsize=6)
         panel_label(ax, col)
     A = float(cube["A"].values)
+    note = f"; open markers: {short.attrs.get('periods', '?')} periods" if short is not None else ""
     fig.suptitle(
-        rf"$A = {fmt(A)}$, {_mu_f_text(cube)}; slopes fitted for $\mu_t \geq {fmt(mu_t_min)}$", fontsize=9
+        rf"$A = {fmt(A)}$, {_mu_f_text(cube)}; {cube.attrs.get('periods', '?')} periods{note}; "
+        rf"slopes fitted for $\mu_t \geq {fmt(mu_t_min)}$",
+        fontsize=9,
     )
     return fig
 
