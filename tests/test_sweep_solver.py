@@ -139,3 +139,18 @@ def test_attaching_to_a_running_scheduler_by_address(tmp_path, client):
         CONFIG, out=tmp_path / "c.zarr", scheduler=address, progress=False, point_function=synthetic_point
     )
     assert (open_cube(out).status.values == 1).all()
+
+
+def test_a_failing_reduction_is_recorded_as_such(tmp_path, monkeypatch):
+    import foilsweep.sweep.reduce as reduce_module
+
+    def broken(ds, config):
+        raise ValueError("window too short")
+
+    monkeypatch.setattr(reduce_module, "reduce_trajectory", broken)
+    config = {**CONFIG, "grid": {"A": [0.1], "B": [1.0], "mu_t": [1.0]}}
+    ds = open_cube(run_sweep(config, out=tmp_path / "c.zarr", scheduler="synchronous", progress=False))
+    assert int(ds.status.squeeze()) == 2
+    message = str(ds.message.values.squeeze())
+    assert message.startswith("ReductionError: the simulation converged but its reduction failed")
+    assert "ValueError: window too short" in message

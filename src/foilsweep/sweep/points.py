@@ -33,6 +33,10 @@ __all__ = [
 PointFunction = Callable[[dict, dict, Any], tuple[dict, Any]]
 
 
+class ReductionError(RuntimeError):
+    """The trajectory was computed but reducing it to the cube's variables failed."""
+
+
 def _initial_state(config: dict, A: float, B: float, n: int) -> dict:
     if config["initial"] == "rest":
         return {}
@@ -103,7 +107,13 @@ def simulate_point(parameters: dict, config: dict, restart: xr.Dataset | None = 
         kwargs.update(base=config["base"], n=numerics["n"], steps_per_period=numerics["steps_per_period"])
         kwargs.update(_initial_state(config, parameters["A"], parameters["B"], numerics["n"]))
     ds = simulate(**kwargs, restart=restart)
-    return reduce_trajectory(ds, config), restart_state(ds)
+    try:
+        values = reduce_trajectory(ds, config)
+    except Exception as exc:  # noqa: BLE001 - say which half failed: the solver converged
+        raise ReductionError(
+            f"the simulation converged but its reduction failed: {_failure_message(exc)}"
+        ) from exc
+    return values, restart_state(ds)
 
 
 def warm_up(config: dict) -> float:
@@ -135,7 +145,7 @@ def _failure_message(exc: BaseException) -> str:
         if f"step {exc.step}" in text or f"step={exc.step}" in text:  # already says where
             return f"ConvergenceError: {text}"
         return f"ConvergenceError: {text} (t={exc.t:.6g}, step={exc.step}, residual={exc.residual:.3g})"
-    if isinstance(exc, (ValueError, ArithmeticError)):
+    if isinstance(exc, (ValueError, ArithmeticError, ReductionError)):
         return f"{type(exc).__name__}: {exc}"
     # Anything else is most likely a bug: keep where it happened.
     where = traceback.extract_tb(exc.__traceback__)[-1] if exc.__traceback__ else None
