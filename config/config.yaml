@@ -10,6 +10,8 @@ figures: [lincomp, lmcompA, periodiag, FreqMu1A0.3, periodorbit, periodiagA, res
 dask:
   scheduler: null        # null: local cluster per sweep job; tcp://host:8786: a running scheduler; synchronous
   workers: 2
+  slurm_jobs: null       # N: each sweep submits N dask-jobqueue worker jobs (foilsweep sweep --slurm N)
+  slurm_options: {}      # e.g. {queue: short, account: myproject, walltime: "04:00:00"}
 
 fits:
   mu_t_min: 10.0

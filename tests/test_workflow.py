@@ -219,3 +219,34 @@ def test_ci_profile_end_to_end(tmp_path):
     numbers = fitted_numbers(report)
     assert len(numbers) >= len(paths.FIT_INPUTS)
     assert all(math.isfinite(v) for v in numbers), numbers
+
+
+@pytest.mark.parametrize(
+    "dask, expected",
+    [
+        ("dask: {scheduler: 'tcp://10.0.0.1:8786', workers: 1}", "--scheduler tcp://10.0.0.1:8786"),
+        (
+            "dask: {slurm_jobs: 3, workers: 1, slurm_options: {queue: short}}",
+            "--slurm 3 --slurm-option queue=short",
+        ),
+        ("dask: {scheduler: null, workers: 2, slurm_jobs: null}", "--workers 2"),
+    ],
+)
+def test_sweep_jobs_pass_the_dask_execution_options(tmp_path, dask, expected):
+    target = copy_workflow(tmp_path)
+    (target / "mine.yaml").write_text(dask + "\n")
+    result = snakemake(
+        target,
+        paths.cube("periodiag"),
+        "-n",
+        "-p",
+        "--cores",
+        "2",
+        "--configfile",
+        "config/ci.yaml",
+        "mine.yaml",
+        timeout=120,
+    )
+    assert result.returncode == 0, result.stderr[-3000:]
+    shell = [line for line in (result.stdout + result.stderr).splitlines() if "foilsweep.cli sweep" in line]
+    assert shell and expected in shell[0], shell

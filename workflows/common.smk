@@ -92,7 +92,10 @@ def figure_files():
 
 def sweep_exec_args():
     """The sweep CLI's execution options from config.dask."""
-    scheduler = config["dask"].get("scheduler")
-    if scheduler:
-        return f"--scheduler {scheduler}"
+    dask = config["dask"]
+    if dask.get("slurm_jobs"):
+        options = " ".join(f"--slurm-option {k}={v}" for k, v in (dask.get("slurm_options") or {}).items())
+        return f"--slurm {int(dask['slurm_jobs'])} {options}".strip()
+    if dask.get("scheduler"):
+        return f"--scheduler {dask['scheduler']}"
     return "--workers {threads}"

@@ -32,7 +32,7 @@ properties:
     description: How each sweep job runs its points.
     type: object
     additionalProperties: false
-    default: {scheduler: null, workers: 2}
+    default: {scheduler: null, workers: 2, slurm_jobs: null, slurm_options: {}}
     properties:
       scheduler:
         description: >
@@ -46,6 +46,18 @@ properties:
         type: integer
         minimum: 1
         default: 2
+      slurm_jobs:
+        description: >
+          null, or a number of SLURM jobs: each sweep starts its own dask-jobqueue SLURMCluster of that many
+          worker jobs (foilsweep sweep --slurm N); the sweep job itself is then only the client.
+        type: [integer, "null"]
+        minimum: 1
+        default: null
+      slurm_options:
+        description: dask_jobqueue.SLURMCluster keywords for slurm_jobs (queue, account, walltime, ...).
+        type: object
+        additionalProperties: {type: [string, number]}
+        default: {}
   fits:
     description: Choices of the fits (results/fits/*.json).
     type: object
