@@ -176,12 +176,18 @@ def test_continuation_carries_state_along_two_branches(tmp_path):
     assert "continuation along B" in ds.attrs["protocol"]
 
 
-def test_continuation_resume_starts_from_the_stored_state(tmp_path, monkeypatch):
+def forward_branch(tmp_path, monkeypatch):
+    """A forward continuation in B over three values, and the log file counting its simulations."""
     config = copy.deepcopy(CONFIG)
     config["grid"]["B"] = [0.5, 1.0, 2.0]
     config["continuation"] = {"axis": "B", "directions": ["forward"]}
     log = tmp_path / "calls.log"
     monkeypatch.setenv("FOILSWEEP_STANDIN_LOG", str(log))
+    return config, log
+
+
+def test_continuation_resume_starts_from_the_stored_state(tmp_path, monkeypatch):
+    config, log = forward_branch(tmp_path, monkeypatch)
     out = run(config, tmp_path / "c.zarr")
     complete = open_cube(out).load()
     assert str(complete.restart_state.values[0, 1, 1, 0]).startswith("json:")
@@ -194,11 +200,7 @@ def test_continuation_resume_starts_from_the_stored_state(tmp_path, monkeypatch)
 
 
 def test_continuation_resume_without_stored_states_rebuilds_them(tmp_path, monkeypatch):
-    config = copy.deepcopy(CONFIG)
-    config["grid"]["B"] = [0.5, 1.0, 2.0]
-    config["continuation"] = {"axis": "B", "directions": ["forward"]}
-    log = tmp_path / "calls.log"
-    monkeypatch.setenv("FOILSWEEP_STANDIN_LOG", str(log))
+    config, log = forward_branch(tmp_path, monkeypatch)
     out = run(config, tmp_path / "c.zarr")
     complete = open_cube(out).load()
     group = zarr.open_group(str(out), mode="r+")

@@ -83,7 +83,7 @@ def _slurm_options(pairs: list[str]) -> dict:
     return options
 
 
-def _run_on_slurm(args, hook) -> None:
+def _run_on_slurm(args, run_options: dict) -> None:
     from dask.distributed import Client
 
     from foilsweep.sweep import run_sweep
@@ -92,16 +92,7 @@ def _run_on_slurm(args, hook) -> None:
     cluster = slurm_cluster(jobs=args.slurm, **_slurm_options(args.slurm_option))
     try:
         with Client(cluster) as client:
-            run_sweep(
-                args.config,
-                out=args.out,
-                overwrite=args.overwrite,
-                strict=args.strict,
-                progress=not args.no_progress,
-                retry_failed=args.retry_failed,
-                client=client,
-                point_function=hook,
-            )
+            run_sweep(args.config, client=client, **run_options)
     finally:
         cluster.close()
 
@@ -133,22 +124,19 @@ def main(argv: Sequence[str] | None = None) -> int:
             )
             print(describe_plan(plan))
             return EXIT_OK
-        hook = _load_hook(args.point_function) if args.point_function else None
+        run_options = {
+            "out": args.out,
+            "overwrite": args.overwrite,
+            "strict": args.strict,
+            "progress": not args.no_progress,
+            "retry_failed": args.retry_failed,
+            "point_function": _load_hook(args.point_function) if args.point_function else None,
+        }
         if args.slurm:
             sweep.load_config(args.config)  # refuse a bad config before submitting any job
-            _run_on_slurm(args, hook)
-            return EXIT_OK
-        sweep.run_sweep(
-            args.config,
-            out=args.out,
-            workers=args.workers,
-            scheduler=args.scheduler,
-            overwrite=args.overwrite,
-            strict=args.strict,
-            progress=not args.no_progress,
-            retry_failed=args.retry_failed,
-            point_function=hook,
-        )
+            _run_on_slurm(args, run_options)
+        else:
+            sweep.run_sweep(args.config, workers=args.workers, scheduler=args.scheduler, **run_options)
         return EXIT_OK
     except sweep.FailedPointsError as exc:
         print(f"foilsweep: {exc}", file=sys.stderr)
