@@ -192,3 +192,22 @@ def test_the_tiny_example_runs_with_the_solver(tmp_path, capsys):
     assert "4/4 done, 0 failed" in err and "4 converged, 0 failed" in err
     ds = xr.open_zarr(out)
     assert (ds.status.values == 1).all() and np.isfinite(ds.amplitude.values).all()
+
+
+def test_dry_run_on_an_existing_cube_says_what_a_run_would_do(tmp_path, capsys):
+    from foilsweep.sweep import plan_sweep
+
+    config = write_config(tmp_path)
+    out = tmp_path / "c.zarr"
+    assert (
+        main(["sweep", str(config), "--out", str(out), "--scheduler", "synchronous", "--no-progress", *HOOK])
+        == 0
+    )
+    zarr.open_array(str(out / "status"), mode="r+")[1, 1, 0] = 0
+    plan = plan_sweep(config, out=out)
+    assert plan["pending"] == 1 and plan["simulations"] == 1
+    assert plan["state"] == "resume: 3 of 4 points already finished"
+    other = write_config(tmp_path, {**CONFIG, "periods": 8}, name="other.yaml")
+    assert plan_sweep(other, out=out)["state"].startswith("refused: ")
+    assert main(["sweep", str(other), "--out", str(out), "--dry-run", "--no-measure"]) == 0
+    assert "differs in periods, window" in capsys.readouterr().out
