@@ -366,7 +366,12 @@ def run_sweep(
                 records = _run_synchronous(pf, grid, config, status, writer)
             else:
                 if point_function is None:
-                    warm_up(config)
+                    try:
+                        warm_up(config)
+                    except Exception as exc:  # noqa: BLE001 - nothing would run: say so, no traceback
+                        raise SweepError(
+                            f"cannot prepare the solver (numba warm-up): {type(exc).__name__}: {exc}"
+                        ) from exc
                 if client is None:
                     own_client, cluster = _client(workers, scheduler)
                 records = _run_distributed(client or own_client, pf, grid, config, status, writer)
