@@ -141,7 +141,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except sweep.FailedPointsError as exc:
         print(f"foilsweep: {exc}", file=sys.stderr)
         return EXIT_FAILED_POINTS
-    except (sweep.ConfigError, sweep.SweepError, FileNotFoundError, ValueError) as exc:
+    except (sweep.ConfigError, sweep.SweepError, OSError, ValueError) as exc:
         print(f"foilsweep: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
