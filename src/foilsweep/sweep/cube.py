@@ -230,6 +230,8 @@ def write_template(path: str | Path, config: dict, grid: Grid) -> None:
             encoding[name]["compressors"] = None
     ds.attrs.update(_attrs(config, config_fingerprint(config)))
     ds.to_zarr(tmp, mode="w-", compute=False, zarr_format=ZARR_FORMAT, consolidated=False, encoding=encoding)
+    # Consolidated now too (point writes change no metadata), so even an interrupted cube opens quietly.
+    consolidate(tmp)
     if path.exists():
         shutil.rmtree(path)
     os.replace(tmp, path)
