@@ -6,9 +6,12 @@ exactly that cost instead. Printed:
 
 - the serial cost of one point measured in this process (no dask, no zarr);
 - per worker count: wall time of ``run_sweep`` on an already running LocalCluster, points per second,
-  parallel efficiency = (points x serial cost) / (workers x wall time), and relative to the 1-worker rate;
-- the per-point overhead (scheduling, transfer, the worker's zarr region write, template and
-  consolidation) as a fraction of the point's cost, from the 1-worker run, and the zarr write alone.
+  parallel efficiency = (points x serial cost) / (workers x wall time), the share of worker time spent
+  inside points (their own ``wall_time`` in the cube, so measured under the same load), and the rate
+  relative to the 1-worker rate;
+- the per-point overhead (scheduling, transfer, the worker's zarr region write) as a fraction of the
+  point's cost: the marginal time per point between a sweep of N and one of 2N points on 1 worker, so the
+  per-sweep set-up (template, consolidation) is left out and printed apart; and the zarr write alone.
 
 Every timing is the best of several (``--repeat``), and the load average is printed before and after: on a
 shared machine the other processes' load, not the sweep machinery, decides the figures, so compare them only
@@ -29,7 +32,7 @@ from pathlib import Path
 
 from dask.distributed import Client, LocalCluster
 
-from foilsweep.sweep import expand_grid, normalize_config, run_sweep
+from foilsweep.sweep import expand_grid, normalize_config, open_cube, run_sweep
 from foilsweep.sweep.cube import CubeWriter, write_template
 from foilsweep.sweep.points import simulate_point, warm_up
 from foilsweep.sweep.standin import synthetic_point
@@ -90,7 +93,9 @@ def calibrate(seconds: float) -> int:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--seconds", type=float, default=1.0, help="target cost of one point")
-    parser.add_argument("--points-per-worker", type=int, default=8)
+    parser.add_argument(
+        "--points-per-worker", type=int, default=6, help="the small sweep; the large has twice"
+    )
     parser.add_argument("--repeat", type=int, default=2, help="runs per worker count; the best is kept")
     parser.add_argument(
         "--standin",
@@ -114,10 +119,12 @@ def main() -> None:
     print(f"{kind}: serial cost {serial:.3f} s per point (best of 3, no dask, no zarr)")
 
     hook = point_function if args.standin else None
-    walls: dict[int, float] = {}
+    # walls[w][m]: best wall time of a sweep of m * points_per_worker * w points on w workers (m = 1, 2);
+    # busy[w][m]: the points' own time in that run (their wall_time in the cube, measured in the workers).
+    walls: dict[int, dict[int, float]] = {1: {}, 2: {}}
+    busy: dict[int, dict[int, float]] = {1: {}, 2: {}}
     with tempfile.TemporaryDirectory() as tmp:
         for workers in (1, 2):
-            points = args.points_per_worker * workers
             cluster = LocalCluster(
                 n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0"
             )
@@ -131,35 +138,50 @@ def main() -> None:
                     point_function=hook,
                 )
                 for k in range(args.repeat):
-                    start = time.perf_counter()
-                    run_sweep(
-                        config_for(points, periods),
-                        out=Path(tmp) / f"bench{workers}-{k}.zarr",
-                        client=client,
-                        progress=False,
-                        point_function=hook,
-                    )
-                    walls[workers] = min(walls.get(workers, float("inf")), time.perf_counter() - start)
+                    for m in (1, 2):
+                        points = m * args.points_per_worker * workers
+                        start = time.perf_counter()
+                        out = run_sweep(
+                            config_for(points, periods),
+                            out=Path(tmp) / f"b{workers}-{m}-{k}.zarr",
+                            client=client,
+                            progress=False,
+                            point_function=hook,
+                        )
+                        wall = time.perf_counter() - start
+                        if wall < walls[workers].get(m, float("inf")):
+                            walls[workers][m] = wall
+                            busy[workers][m] = float(open_cube(out).wall_time.sum())
             cluster.close()
         write = time_writes(point_function, periods, Path(tmp))
     # the machine may be shared: a second serial measurement, and the best of both
     serial = min(serial, time_serial(point_function, config_for(1, periods), 3))
     print(f"serial cost after the runs, best of all: {serial:.3f} s per point")
-    rate1 = args.points_per_worker / walls[1]
-    for workers, wall in walls.items():
-        points = args.points_per_worker * workers
-        rate = points / wall
+    rates = {}
+    for workers in (1, 2):
+        n = args.points_per_worker * workers
+        wall, own = walls[workers][2], busy[workers][2]
+        rates[workers] = 2 * n / wall
+        # the marginal cost of n more points, free of the per-sweep set-up (template, consolidation)
+        marginal = (walls[workers][2] - walls[workers][1]) / n
+        setup = 2 * walls[workers][1] - walls[workers][2]
         line = (
-            f"{workers} worker(s): {points} points in {wall:.2f} s (best of {args.repeat}) = {rate:.3f} "
-            f"points/s, parallel efficiency {100 * points * serial / (workers * wall):.1f} %"
+            f"{workers} worker(s): {2 * n} points in {wall:.2f} s = {rates[workers]:.3f} pt/s;"
+            f" parallel efficiency {100 * 2 * n * serial / (workers * wall):.1f} % against the serial cost,"
+            f" {100 * own / (workers * wall):.1f} % of worker time inside points;"
+            f" marginal {marginal:.3f} s per point, per-sweep set-up {setup:.2f} s"
         )
         if workers > 1:
-            line += f" ({100 * rate / (workers * rate1):.1f} % of {workers} x the 1-worker rate)"
+            line += f"; {100 * rates[workers] / (workers * rates[1]):.1f} % of {workers} x the 1-worker rate"
         print(line)
-    overhead = (walls[1] / args.points_per_worker - serial) / serial
+    n1 = args.points_per_worker
+    marginal_overhead = (walls[1][2] - walls[1][1]) / n1 / serial - 1
+    own_per_point = busy[1][2] / (2 * n1)
     print(
-        f"per-point overhead (scheduling + transfer + zarr write, 1-worker run): {100 * overhead:.1f} % of a"
-        f" point; the zarr region write alone {1000 * write:.1f} ms = {100 * write / serial:.1f} %"
+        f"per-point overhead (scheduling + transfer + zarr write), 1 worker, marginal: "
+        f"{100 * marginal_overhead:.1f} % of the serial cost"
+        f" ({100 * ((walls[1][2] - walls[1][1]) / n1 / own_per_point - 1):.1f} % of the points' own time in"
+        f" the run); the zarr region write alone {1000 * write:.1f} ms = {100 * write / serial:.1f} %"
     )
     print(f"load average at the end: {', '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
