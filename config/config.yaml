@@ -21,7 +21,7 @@ fits:
 
 cost:
   print: true
-  scale: 1.0
+  scale: 1.5            # measured/estimated on the quick profile (A = 0.3 fixed base iterates more)
 
 slurm:
   mem_mb_per_worker: 1000
@@ -46,14 +46,14 @@ profiles:
         grid:
           B: {start: 0.15, stop: 2.0, num: 8}
           mu_t: {start: 0.1, stop: 30.0, num: 7}
-        periods: 100
-        window: 40
+        periods: 150                               # mu = 0.1 needs ~100 periods to settle
+        window: 50
       periodiagA:
         grid:
           A: {start: 0.05, stop: 0.6, num: 7}
           mu_t: {start: 0.1, stop: 30.0, num: 7}
-        periods: 100
-        window: 40
+        periods: 150                               # mu = 0.1 needs ~100 periods to settle
+        window: 50
       bifurcation_mu1:
         grid:
           B: {num: 17}

@@ -292,6 +292,10 @@ def test_amplitude_spectrum_of_a_sine():
     f, amp = derived.amplitude_spectrum(t, 0.3 * np.sin(2 * np.pi * 2.0 * t) + 1.0)
     assert f[np.argmax(amp)] == pytest.approx(2.0)
     assert amp.max() == pytest.approx(0.3, rel=1e-6)
+    # t from 0 to 10 inclusive (the first phase repeated at the end): no leakage either
+    t = np.arange(401) / 40
+    f, amp = derived.amplitude_spectrum(t, np.sin(2 * np.pi * t))
+    assert np.sort(amp)[-2] < 1e-12
 
 
 def test_powerlaw_fit_recovers_exponent_and_covers_it():

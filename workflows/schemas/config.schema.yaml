@@ -89,7 +89,7 @@ properties:
     description: The cost estimate printed before every run (and by a dry run).
     type: object
     additionalProperties: false
-    default: {print: true, scale: 1.0}
+    default: {print: true, scale: 1.5}
     properties:
       print:
         description: Print each sweep's points and estimated core-seconds when the workflow is parsed.
@@ -99,7 +99,7 @@ properties:
         description: Factor on the sweep layer's cost model (foilsweep.sweep.plan_sweep), from measurement.
         type: number
         exclusiveMinimum: 0
-        default: 1.0
+        default: 1.5
   slurm:
     description: Resources the SLURM profile requests per sweep job.
     type: object

@@ -16,6 +16,7 @@ import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.ticker import FuncFormatter, NullFormatter  # noqa: E402
 
 PARAMETER_DIMS = ("A", "B", "mu_t", "mu_f")
 
@@ -295,5 +296,14 @@ def log_axes(ax, x: bool = False, y: bool = False) -> None:
     ys = np.concatenate(ys) if ys else np.array([])
     if x and np.any(xs > 0):
         ax.set_xscale("log")
+        _plain_log_labels(ax.xaxis)
     if y and np.any(ys > 0):
         ax.set_yscale("log")
+        _plain_log_labels(ax.yaxis)
+
+
+def _plain_log_labels(axis) -> None:
+    """Major ticks of a log axis labelled as plain numbers (0.1, 1, 10), minor ticks unlabelled: the
+    default mathtext labels of minor ticks overlap on short axes."""
+    axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    axis.set_minor_formatter(NullFormatter())

@@ -14,10 +14,16 @@ from foilsweep import analysis
 def amplitude_spectrum(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """One-sided spectrum amplitude |f^| of uniformly sampled y(t) with its mean removed, frequency in heave
     frequencies (``analysis.signal_spectrum``): A sin(2π f t) over whole periods peaks at height A."""
+    t = np.asarray(t, dtype=float)
     y = np.asarray(y, dtype=float)
     if y.size < 4:
         raise ValueError("need at least 4 samples for a spectrum")
-    return analysis.signal_spectrum(np.asarray(t, dtype=float), y - y.mean())
+    span = t[-1] - t[0]
+    if round(span) >= 1 and abs(span - round(span)) < 1e-9 * max(1.0, span):
+        # samples from t0 to t0 + N periods inclusive repeat the first phase at the end; drop it so the
+        # window is exactly N periods and a periodic signal has no leakage
+        t, y = t[:-1], y[:-1]
+    return analysis.signal_spectrum(t, y - y.mean())
 
 
 def x_derivatives(s, x, y) -> dict[int, np.ndarray]:

@@ -77,6 +77,12 @@ def _state_scatter(ax, cube: xr.Dataset, xdim: str, ydim: str) -> tuple[list, bo
     return seen, failed
 
 
+def _spans_decades(cube: xr.Dataset, dim: str) -> bool:
+    v = values(cube, dim)
+    v = v[v > 0]
+    return v.size > 1 and float(np.log10(v.max() / v.min())) > 1
+
+
 def _periodicity_diagram(
     cube: xr.Dataset, xdim: str, fixed: dict, caption_states: list, split: float, xlabel: str
 ) -> Figure:
@@ -99,10 +105,10 @@ def _periodicity_diagram(
         seen, failed = _state_scatter(ax, part, xdim, "mu_t")
         seen_all += seen
         failed_all |= failed
-        if part.sizes["mu_t"] > 1 and np.ptp(np.log10(values(part, "mu_t"))) > 1:
-            log_axes(ax, y=True)
-        if cube.sizes[xdim] > 1 and np.ptp(np.log10(values(cube, xdim))) > 1:
-            ax.set_xscale("log")
+        wide = [
+            d for d, data in (("y", part), ("x", cube)) if _spans_decades(data, "mu_t" if d == "y" else xdim)
+        ]
+        log_axes(ax, x="x" in wide, y="y" in wide)
     extra = [s for s in seen_all if state_label(*s) not in {state_label(*c) for c in caption_states}]
     handles = state_handles(
         list(caption_states) + sorted(set(extra), key=lambda s: (s[0], not s[1])), failed=failed_all
