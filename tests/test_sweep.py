@@ -60,6 +60,9 @@ def test_two_by_two_cube_layout_values_and_attributes(tmp_path):
         assert key in ds.attrs, key
     assert ds.attrs["source"] == f"foilsweep {foilsweep.__version__}"
     assert json.loads(ds.attrs["config"])["periods"] == 4
+    import yaml
+
+    assert yaml.safe_load(ds.attrs["config_yaml"]) == CONFIG  # a dict config is kept as YAML too
     assert "last 2 periods" in ds.attrs["protocol"]
     # chunk 1 along the swept dims, whole along the others; explicit zarr v3; consolidated at the end
     group = zarr.open_group(str(out), mode="r")

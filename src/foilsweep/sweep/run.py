@@ -17,6 +17,7 @@ import numpy as np
 from .config import (
     Grid,
     Point,
+    _jsonable,
     config_differences,
     config_fingerprint,
     expand_grid,
@@ -68,8 +69,12 @@ def _as_config(config: dict | str | os.PathLike) -> dict:
         return load_config(config)
     text = config.get("_text") if isinstance(config, dict) else None
     out = normalize_config(config)
-    if text is not None:
-        out["_text"] = text
+    if text is None:  # a config given as a dict: the cube keeps it as YAML all the same
+        import yaml
+
+        raw = {k: v for k, v in config.items() if not str(k).startswith("_")}
+        text = yaml.safe_dump(_jsonable(raw), sort_keys=False)
+    out["_text"] = text
     return out
 
 
