@@ -67,6 +67,7 @@ FIGURE_INPUTS: dict[str, dict[str, str | list[str]]] = {
 # Fit name -> keyword -> cube. Each fit writes fit(name) with the numbers the report compares to the paper.
 FIT_INPUTS: dict[str, dict[str, str]] = {
     "lincomp": {"cube": "lincomp"},
+    "periodorbit": {"cube": "periodorbit"},
     "resonance": {"cube": "resonance_mu"},
     "bistability": {"cube": "resonance_A_zoom"},
     "swimming": {"cube": "swim_mu_t"},

@@ -24,8 +24,9 @@ from foilsweep.figures import (
     scaling_fits,
     tip_series,
 )
-from foilsweep.figures._common import branch_names, by_branch, converged, fmt, only, values
+from foilsweep.figures._common import branch_names, by_branch, converged, fmt, only, state_label, values
 from foilsweep.figures.derived import log_peaks, nearest_peak
+from foilsweep.figures.fixed import PAPER_ORBIT_STATES
 
 
 def quantity(
@@ -58,6 +59,37 @@ def fit_lincomp(cube, options) -> list[dict]:
             paper=0.03,
             check="below",
             paper_text="agrees with the linear solution (about 1 % nonlinear departure at A = 0.01)",
+        )
+    ]
+
+
+def fit_periodorbit(cube, options) -> list[dict]:
+    """How many of fig:periodorbit's ten B reach the state the paper reports there."""
+    cube = only(cube, keep=("B",))
+    ok = converged(cube)
+    matches, compared, listing = 0, 0, []
+    for b in values(cube, "B"):
+        paper = PAPER_ORBIT_STATES.get(min(PAPER_ORBIT_STATES, key=lambda v: abs(v - b)))
+        if paper is None or not bool(ok.sel(B=b)):
+            listing.append(f"B={fmt(b)}: failed")
+            continue
+        point = cube.sel(B=b)
+        period = int(point["period"].values)
+        ours = (period, bool(point["symmetric"].values) if period > 0 else None)
+        compared += 1
+        matches += int(state_label(*ours) == state_label(*paper))
+        listing.append(f"B={fmt(b)}: {state_label(*ours)} (paper {state_label(*paper)})")
+    return [
+        quantity(
+            "periodorbit.matching_states",
+            f"B values whose state matches the paper's (of {compared})",
+            matches,
+            paper=float(len(PAPER_ORBIT_STATES)),
+            check="within",
+            tolerance=0.5,
+            paper_text="sym P1, asym P1, asym P13, asym P10, asym P5, sym P1, sym P3, non-periodic, "
+            "sym P9, non-periodic",
+            note="; ".join(listing),
         )
     ]
 
@@ -342,6 +374,7 @@ def fit_boundary_layer(cube, options) -> list[dict]:
 
 FITS = {
     "lincomp": fit_lincomp,
+    "periodorbit": fit_periodorbit,
     "resonance": fit_resonance,
     "bistability": fit_bistability,
     "swimming": fit_swimming,
