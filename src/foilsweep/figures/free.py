@@ -90,22 +90,26 @@ def plot_SwimBvsA(cube: xr.Dataset, mu_t_values: tuple[float, float] = (1.0, 100
     return fig
 
 
-def _swim_panel(ax, cube: xr.Dataset, B_values, gap: float = 0.45) -> None:
-    """Snapshots over one period and the leading-edge path for several B, stacked vertically, with a
-    copy re-centred on the leading edge to the right."""
+def _swim_panel(ax, cube: xr.Dataset, B_values, gap: float = 0.15) -> None:
+    """Snapshots over one period and the leading-edge path for several B, stacked vertically (each row as
+    tall as its own motion plus ``gap``), with a copy re-centred on the leading edge to the right."""
     ok = converged(cube)
-    for k, b in enumerate(B_values):
+    top = 0.0
+    for b in B_values:
         point = cube.sel(B=b, method="nearest")
-        dy = -gap * k
+        label = rf"$B = {fmt(float(point['B'].values))}$"
         if not bool(ok.sel(B=b, method="nearest")):
-            ax.text(0.5, dy, f"B = {fmt(b)}: failed", ha="center", color="0.5")
+            ax.text(0.5, top - 0.2, f"{label}: failed", ha="center", color="0.5")
+            top -= 0.4 + gap
             continue
         sx, sy = point["shape_x"].values, point["shape_y"].values
+        dy = top - float(np.max(sy))
         left = float(np.min(sx))
         draw_shapes(ax, sx - left, sy, dy=dy, leading_edge=True, recentre=float(np.max(sx) - left) + 0.3)
-        ax.text(-0.05, dy, rf"$B = {fmt(float(point['B'].values))}$", ha="right", va="center", fontsize=7)
+        ax.text(0.0, dy + float(np.max(sy)), label, ha="left", va="bottom", fontsize=7)
+        top = dy + float(np.min(sy)) - gap
     ax.set_xlabel(LABELS["x"] + r" (left: as moved, right: re-centred)")
-    ax.set_ylabel(LABELS["y"])
+    ax.set_ylabel(LABELS["y"] + " (rows offset)")
 
 
 @styled
