@@ -250,3 +250,14 @@ def test_sweep_jobs_pass_the_dask_execution_options(tmp_path, dask, expected):
     assert result.returncode == 0, result.stderr[-3000:]
     shell = [line for line in (result.stdout + result.stderr).splitlines() if "foilsweep.cli sweep" in line]
     assert shell and expected in shell[0], shell
+
+
+def test_a_profile_override_that_breaks_a_sweep_stops_the_workflow(tmp_path):
+    target = copy_workflow(tmp_path)
+    (target / "bad.yaml").write_text("profiles: {ci: {sweeps: {periodiag: {window: 50}}}}\n")
+    result = snakemake(
+        target, "-n", "--cores", "1", "--configfile", "config/ci.yaml", "bad.yaml", timeout=120
+    )
+    assert result.returncode != 0
+    out = result.stdout + result.stderr
+    assert "periodiag" in out and "window: must not exceed periods" in out

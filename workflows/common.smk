@@ -26,6 +26,19 @@ if _problems:
 _EFFECTIVE = {s: profiles.effective_sweep(config, s, paths.sweep_source(s)) for s in SWEEPS}
 
 
+def _check_sweeps():
+    """Every effective sweep config must pass the sweep layer's validator before any job starts."""
+    from foilsweep.sweep import validate_config
+
+    problems = [f"{paths.sweep_source(s)} under profile {config['profile']!r}: {p}"
+                for s in SWEEPS for p in validate_config(_EFFECTIVE[s])]
+    if problems:
+        raise ValueError("invalid sweep config:\n  " + "\n  ".join(problems))
+
+
+_check_sweeps()
+
+
 def effective_sweep(sweep):
     """The sweep config the cube is built from under the active profile (a dict)."""
     return _EFFECTIVE[sweep]
