@@ -261,9 +261,23 @@ def _amplitude_curves(
             sub = by_branch(part, branch)
             B = values(sub, "B")
             a = sub["amplitude"].values.astype(float).copy()
-            mask = converged(sub).values
+            ok = converged(sub).values
+            mask = ok.copy()
             if symmetric_p1_only:
                 mask &= (sub["period"].values == 1) & sub["symmetric"].values.astype(bool)
+                # the other converged states as faint open markers: where the paper's curve ends, and why
+                other = ok & ~mask
+                ax.plot(
+                    B[other],
+                    a[other],
+                    linestyle="none",
+                    marker="o",
+                    markersize=3,
+                    markerfacecolor="none",
+                    markeredgewidth=0.5,
+                    color=f"C{k}",
+                    alpha=0.5,
+                )
             a[~mask] = np.nan
             order = np.argsort(B)
             label = label_fmt.format(fmt(value)) if branch in (None, "forward") else None
@@ -339,7 +353,7 @@ def plot_resonanceA(
     ax.set_ylabel(LABELS["amplitude"])
     ax.legend(loc="lower left", ncol=2)
     mu = float(cube["mu_t"].values)
-    panel_label(ax, 0, rf"sym P1 only, $\mu = {fmt(mu)}$")
+    panel_label(ax, 0, rf"lines: sym P1 only (open: other states), $\mu = {fmt(mu)}$")
     ax = axes[0, 1]
     _amplitude_curves(ax, zoom, "A", symmetric_p1_only=False, label_fmt=r"$A = {}$")
     ax.set_xlabel(LABELS["B"])
