@@ -154,3 +154,27 @@ def test_a_failing_reduction_is_recorded_as_such(tmp_path, monkeypatch):
     message = str(ds.message.values.squeeze())
     assert message.startswith("ReductionError: the simulation converged but its reduction failed")
     assert "ValueError: window too short" in message
+
+
+def test_a_worker_dying_under_a_point_fails_that_point_only(tmp_path):
+    import dask
+    import distributed
+
+    from foilsweep.sweep.standin import crashing_point
+
+    config = {**CONFIG, "grid": {"A": [0.1], "B": [0.5, 1.0, 2.0], "mu_t": [1.0]}}
+    # one task at a time per worker (as run_sweep's own clusters do), one retry: the crasher dies alone
+    settings = {"distributed.scheduler.allowed-failures": 1, "distributed.scheduler.worker-saturation": 1.0}
+    with dask.config.set(settings):
+        with (
+            distributed.LocalCluster(
+                n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0"
+            ) as cluster,
+            distributed.Client(cluster) as c,
+        ):
+            out = run_sweep(
+                config, out=tmp_path / "c.zarr", client=c, progress=False, point_function=crashing_point
+            )
+    ds = open_cube(out).load().sel(A=0.1, mu_t=1.0)
+    np.testing.assert_array_equal(ds.status.values, [1, 1, 2])
+    assert "KilledWorker" in str(ds.message.sel(B=2.0).values)

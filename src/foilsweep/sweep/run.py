@@ -245,8 +245,13 @@ def _client(workers: int | None, scheduler: str | None):
 
     if scheduler:
         return Client(scheduler), None
+    import dask
+
     n = workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0")
+    # One point at a time per worker: a point that kills its worker then takes no queued neighbour with
+    # it, and a point costs so much more than a scheduler round trip that nothing is lost.
+    with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0")
     return Client(cluster), cluster
 
 

@@ -21,7 +21,7 @@ import numpy as np
 from ..errors import ConvergenceError
 from .cube import cube_variables, extra_coords
 
-__all__ = ["expected_amplitude", "synthetic_point"]
+__all__ = ["crashing_point", "expected_amplitude", "synthetic_point"]
 
 
 def expected_amplitude(A: float, B: float, mu_t: float, mu_f: float) -> float:
@@ -85,3 +85,10 @@ def synthetic_point(
     values["t_end"] = np.float64(steps * config["periods"])
     values["speed"] = np.float64(0.1 * A * mu_t**0.25) if config["base"] == "free" else np.float64(np.nan)
     return values, {"steps": steps, "visited": visited}
+
+
+def crashing_point(parameters: dict, config: dict, restart=None):
+    """Like :func:`synthetic_point`, but the worker process dies (``os._exit``) at B above 1."""
+    if float(parameters["B"]) > 1.0:
+        os._exit(3)
+    return synthetic_point(parameters, config, restart)
