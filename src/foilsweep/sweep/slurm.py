@@ -49,11 +49,14 @@ def slurm_cluster(jobs: int = 0, **options: Any):
         Any SLURMCluster keyword (``queue``, ``account``, ``walltime``, ``memory``, ``job_extra_directives``,
         ...); they override :data:`SLURM_DEFAULTS`.
     """
+    import dask
     from dask_jobqueue import SLURMCluster
 
     kwargs = {**SLURM_DEFAULTS, **options}
     kwargs.setdefault("scheduler_options", {"dashboard_address": ":0"})
-    cluster = SLURMCluster(**kwargs)
+    # as for local clusters: one point per worker at a time, so a crashing point takes no neighbour with it
+    with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
+        cluster = SLURMCluster(**kwargs)
     if jobs:
         cluster.scale(jobs=jobs)
     return cluster
