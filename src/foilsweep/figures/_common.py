@@ -16,7 +16,7 @@ import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
-from matplotlib.ticker import FuncFormatter, NullFormatter  # noqa: E402
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter  # noqa: E402
 
 PARAMETER_DIMS = ("A", "B", "mu_t", "mu_f")
 
@@ -305,5 +305,9 @@ def log_axes(ax, x: bool = False, y: bool = False) -> None:
 def _plain_log_labels(axis) -> None:
     """Major ticks of a log axis labelled as plain numbers (0.1, 1, 10), minor ticks unlabelled: the
     default mathtext labels of minor ticks overlap on short axes."""
+    low, high = sorted(axis.get_view_interval())
+    decades = np.log10(high / low) if low > 0 else np.inf
+    if decades < 3:  # short ranges: label 1, 2, 5 of each decade, else only powers of ten are labelled
+        axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
     axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     axis.set_minor_formatter(NullFormatter())
