@@ -165,14 +165,16 @@ def plot_FreqMu1A03(cube: xr.Dataset, f_max: float = 4.0) -> Figure:
         for i in np.flatnonzero(ok):
             v = data[i][np.isfinite(data[i])]
             ax.plot(np.full(v.size, B[i]), v, ".", color=color, markersize=2)
+    ax.plot([], [], ".", color="k", label="positive maxima")
+    ax.plot([], [], ".", color="C1", label="negative maxima")
     if (~ok).any():
         style = {k: v for k, v in FAILED_STYLE.items() if k != "label"}
         ax.plot(B[~ok], np.zeros(int((~ok).sum())), linestyle="none", markersize=6, label="failed", **style)
-        ax.legend(loc="best")
+    ax.legend(loc="lower right", fontsize=6, markerscale=2)
     ax.axhline(0.0, color="0.7", linewidth=0.5)
     ax.set_xlabel(LABELS["B"])
     ax.set_ylabel(LABELS["amplitude"])
-    panel_label(ax, 0, "free-end maxima per period (black +, orange -)")
+    panel_label(ax, 0, "free-end maxima, each period")
     ax = axes[0, 1]
     spec = cube["spectrum"].transpose("B", "frequency")
     f = values(cube, "frequency")
