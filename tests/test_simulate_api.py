@@ -126,3 +126,23 @@ def test_a_step_too_fast_for_the_time_step_is_subdivided_and_recorded():
     regular = np.abs(defect[~subdivided[1:]])
     assert np.all(np.abs(defect[subdivided[1:]]) <= regular.max())
     assert np.all(np.isfinite(ds.y.values))
+
+
+def test_a_start_that_sticks_at_once_converges_and_balances_energy():
+    # the whole foil starts at the heave velocity and mu_t = 100 stops it inside the first step: that step
+    # is steep in the curvature unknowns and needs the affine-invariant damped Newton
+    ds = foilsweep.simulate(A=0.03, B=0.1, mu_t=100.0, mu_f=0.01, base="free", n=32, steps_per_period=200,
+                            periods=0.5)  # fmt: skip
+    a, b = ds.isel(t=1), ds.isel(t=-1)
+    work = float(b.work - a.work)
+    stored = float(b.kinetic_energy + b.bending_energy - a.kinetic_energy - a.bending_energy)
+    assert abs(work - stored - float(b.dissipation - a.dissipation)) < 0.02 * abs(work)
+
+
+def test_violent_small_B_free_run_converges():
+    # A = 0.1, B = 0.1, mu_t = 0.3 whips (curvature ~ 40 on 32 intervals); it stalled at t = 7.97 before the
+    # damped Newton; the motion is not resolved at this n (energy budget off), but every step must converge
+    ds = foilsweep.simulate(
+        A=0.1, B=0.1, mu_t=0.3, mu_f=0.01, base="free", n=32, steps_per_period=200, periods=10
+    )
+    assert np.all(np.isfinite(ds.y.values)) and ds.t.values[-1] == 10.0

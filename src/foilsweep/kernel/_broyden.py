@@ -102,14 +102,29 @@ def _norm2(v):
 
 
 @njit(cache=True)
+def _apply_inverse(H, F, out):
+    m = F.size
+    for i in range(m):
+        acc = 0.0
+        row = H[i]
+        for j in range(m):
+            acc += row[j] * F[j]
+        out[i] = -acc
+
+
+@njit(cache=True)
 def _newton_line_search(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, out):
-    """Fallback: Newton with a fresh finite-difference Jacobian each iteration and backtracking on |F|.
+    """Fallback: damped Newton with a fresh finite-difference Jacobian each iteration.
 
     Used only when the carried Broyden iteration stalls, typically where friction switches direction
-    (part of the foil nearly at rest), the residual is stiff and full steps overshoot.
+    (part of the foil nearly at rest) and the residual is steep. The damping uses Deuflhard's natural
+    monotonicity test, which is affine invariant (unlike a test on |F|, blind to the residual's poor
+    scaling): a damped step lambda d is accepted when the simplified Newton correction at the trial point,
+    -J^{-1} F(z + lambda d) with the same J, is smaller than (1 - lambda/4) |d|.
     """
     m = z.size
     d = scratch[1]
+    dbar = scratch[3]
     work = scratch[4]
     ztrial = scratch[2]
     nev = 0
@@ -121,12 +136,7 @@ def _newton_line_search(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, out):
             dn = np.inf
             break
         nev += added
-        for i in range(m):
-            acc = 0.0
-            row = H[i]
-            for j in range(m):
-                acc += row[j] * F[j]
-            d[i] = -acc
+        _apply_inverse(H, F, d)
         dn = _max_abs(d)
         if not math.isfinite(dn):
             break
@@ -139,17 +149,18 @@ def _newton_line_search(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, out):
             out[2] = dn
             out[4] = g0
             return OK
-        f0 = _norm2(F)
-        alpha = 1.0
-        for _ in range(40):
+        d_norm = _norm2(d)
+        lam = 1.0
+        for _ in range(30):
             for i in range(m):
-                ztrial[i] = z[i] + alpha * d[i]
+                ztrial[i] = z[i] + lam * d[i]
             g0 = evaluate(ztrial, free, prm, rhs, wk, work)
             nev += 1
-            f1 = _norm2(work)
-            if math.isfinite(f1) and f1 <= (1.0 - 1e-4 * alpha) * f0:
+            _apply_inverse(H, work, dbar)
+            dbar_norm = _norm2(dbar)
+            if math.isfinite(dbar_norm) and dbar_norm <= (1.0 - 0.25 * lam) * d_norm:
                 break
-            alpha *= 0.5
+            lam *= 0.5
         for i in range(m):
             z[i] = ztrial[i]
             F[i] = work[i]
