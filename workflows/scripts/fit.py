@@ -247,17 +247,8 @@ def fit_swimming(cube, options) -> list[dict]:
                 )
             )
         if np.isfinite(speed).any():
-            if 0.5 <= mu_t <= 3:
-                out.append(
-                    quantity(
-                        f"swimming.mu_t{fmt(mu_t)}.max_speed",
-                        f"largest -u over B, mu_t = {fmt(mu_t)}",
-                        np.nanmax(speed),
-                        paper=0.12,
-                        check="below",
-                        paper_text="slow, about 0.1 body lengths per period, for mu_t of order 1",
-                    )
-                )
+            # no check of the paper's "about 0.1 body lengths per period": it is said of mu_f and mu_t
+            # both of order 1 (a real snake), not of these mu_f = 0.01 curves
             if mu_t >= 10 and B.size > 2:
                 ratio = speed[np.argmax(B)] / np.nanmax(speed)
                 out.append(
