@@ -92,7 +92,10 @@ def scipy_path(case: dict, ds, steps: int):
                 z, free, case["A"], case["B"], case["mu_t"], mu_f, eps, t, pos_hist, vel_hist, dt
             )[0]
 
-        sol = root(fun, guess, method="broyden1", options={"fatol": 1e-9 * n, "maxiter": 200})
+        try:
+            sol = root(fun, guess, method="broyden1", options={"fatol": 1e-9 * n, "maxiter": 200})
+        except (OverflowError, FloatingPointError, ValueError):
+            return float("nan"), float("nan")  # scipy's line search blew up: no figure for this case
         F, fields = naive.residual(
             sol.x, free, case["A"], case["B"], case["mu_t"], mu_f, eps, t, pos_hist, vel_hist, dt
         )
