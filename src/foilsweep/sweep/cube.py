@@ -285,12 +285,14 @@ class CubeWriter:
         data = self.point_dataset(values)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", category=UserWarning)
+            warnings.simplefilter("ignore", category=RuntimeWarning)  # a cube without consolidated metadata
             if data.data_vars:
-                data.to_zarr(self.path, region=region, mode="r+", consolidated=False)
-        # The commit mark: one byte into the point's own status chunk, straight through zarr (an xarray
-        # region write of it costs ten times more and says nothing more).
-        group = zarr.open_group(str(self.path), mode="r+", use_consolidated=False)
-        group["status"][tuple(index)] = np.int8(status)
+                # consolidated=None reads the array metadata from the consolidated template in one go (a
+                # third of the write's cost otherwise); a region write leaves that metadata as it is.
+                data.to_zarr(self.path, region=region, mode="r+", consolidated=None)
+            # The commit mark: one byte into the point's own status chunk, straight through zarr (an xarray
+            # region write of it costs ten times more and says nothing more).
+            zarr.open_group(str(self.path), mode="r+")["status"][tuple(index)] = np.int8(status)
 
     def write_record(self, record: dict) -> dict:
         """Write a point record (see ``points``); returns it without its values, failed if unstorable."""
