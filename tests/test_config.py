@@ -75,6 +75,7 @@ def test_minimal_design_config_is_valid():
         ("base", "fix", "base: must be one of fixed, free; got 'fix'"),
         ("name", "my sweep", "name: must be letters"),
         ("periods", 0, "periods: must be a positive integer, got 0"),
+        ("window", 0, "window: must be a positive integer, got 0"),
         ("periods", "many", "periods: must be an integer, got 'many'"),
         ("window", 61, "window: must not exceed periods (60), got 61"),
         ("numerics.n", 2, "numerics.n: must be at least 4, got 2"),

@@ -178,3 +178,12 @@ def test_a_worker_dying_under_a_point_fails_that_point_only(tmp_path):
     ds = open_cube(out).load().sel(A=0.1, mu_t=1.0)
     np.testing.assert_array_equal(ds.status.values, [1, 1, 2])
     assert "KilledWorker" in str(ds.message.sel(B=2.0).values)
+
+
+def test_a_one_period_window_skips_only_the_periodicity_test(tmp_path):
+    config = {**CONFIG, "grid": {"A": [0.1], "B": [1.0], "mu_t": [1.0]}, "periods": 2, "window": 1}
+    ds = open_cube(run_sweep(config, out=tmp_path / "c.zarr", scheduler="synchronous", progress=False)).load()
+    point = ds.squeeze()
+    assert int(point.status) == 1, str(point.message.values)
+    assert int(point.period) == 0 and np.isnan(float(point.periodicity_mismatch))
+    assert float(point.amplitude) > 0 and np.isfinite(point.spectrum.values).all()

@@ -115,7 +115,7 @@ def validate_config(obj: Any) -> list[str]:
 def normalize_config(raw: Any, source: str | None = None) -> dict:
     """Validate ``raw`` and return a deep copy with every default filled in.
 
-    Defaults: ``description`` "", ``grid.mu_f`` "same", ``window`` min(50, max(1, periods // 2)),
+    Defaults: ``description`` "", ``grid.mu_f`` "same", ``window`` min(periods, 50, max(2, periods // 2)),
     ``initial`` "rest", ``numerics`` from the signature of :func:`foilsweep.simulate` (``save_every`` as
     documented in docs/trajectory.md), ``periodicity`` {max_period: 20, rtol: 1e-3}, ``store``
     {shapes, tip, spectrum: true, phases: 10, f_max: 5.0}, ``continuation.directions`` [forward, backward].
@@ -134,7 +134,7 @@ def normalize_config(raw: Any, source: str | None = None) -> dict:
     config = copy.deepcopy(raw)
     config.setdefault("description", "")
     config["grid"].setdefault("mu_f", "same")
-    config.setdefault("window", min(50, max(1, config["periods"] // 2)))
+    config.setdefault("window", min(config["periods"], 50, max(2, config["periods"] // 2)))
     config.setdefault("initial", "rest")
     config["periodicity"] = {**DEFAULT_PERIODICITY, **config.get("periodicity", {})}
     config["store"] = {**DEFAULT_STORE, **config.get("store", {})}

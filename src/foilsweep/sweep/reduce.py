@@ -39,12 +39,18 @@ def reduce_trajectory(ds: xr.Dataset, config: dict) -> dict[str, np.ndarray]:
     coords = extra_coords(config)
     out: dict[str, np.ndarray] = {}
 
-    per = analysis.periodicity(
-        ds, periods=window, max_period=config["periodicity"]["max_period"], rtol=config["periodicity"]["rtol"]
-    )
-    out["period"] = np.int16(per.period)
-    out["symmetric"] = np.bool_(per.symmetric)
-    out["periodicity_mismatch"] = np.float64(per.mismatch)
+    if window >= 2:
+        per = analysis.periodicity(
+            ds,
+            periods=window,
+            max_period=config["periodicity"]["max_period"],
+            rtol=config["periodicity"]["rtol"],
+        )
+        out["period"] = np.int16(per.period)
+        out["symmetric"] = np.bool_(per.symmetric)
+        out["periodicity_mismatch"] = np.float64(per.mismatch)
+    else:  # one period cannot be compared with the next: not tested (period 0, mismatch NaN)
+        out["period"], out["symmetric"], out["periodicity_mismatch"] = np.int16(0), np.bool_(False), np.nan
 
     amp = analysis.vibration_amplitude(ds, periods=window)
     out["amplitude"] = np.float64(amp.amplitude)
