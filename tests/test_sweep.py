@@ -71,6 +71,9 @@ def test_two_by_two_cube_layout_values_and_attributes(tmp_path):
     assert "consolidated_metadata" in (out / "zarr.json").read_text()
     plain = xr.open_zarr(out)
     xr.testing.assert_identical(plain.load(), ds.load())
+    # the everyday idiom works on the whole cube, strings included
+    ok = ds.where(ds.status == 1).load()
+    assert int(ok.amplitude.notnull().sum()) == int((ds.status == 1).sum()) > 0
 
 
 def test_mu_f_axis_is_a_dimension(tmp_path):

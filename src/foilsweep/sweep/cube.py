@@ -375,7 +375,13 @@ def open_cube(path: str | Path) -> xr.Dataset:
         consolidated = (path / "zarr.json").exists() and "consolidated_metadata" in (
             path / "zarr.json"
         ).read_text()
-        return xr.open_zarr(path, consolidated=consolidated or None)
+        ds = xr.open_zarr(path, consolidated=consolidated or None)
+    # zarr's variable-length strings come back as numpy's StringDType, which xarray cannot promote
+    # against NaN: plain ds.where(ds.status == 1) would fail. Python strings keep every idiom working.
+    for name, var in ds.data_vars.items():
+        if var.dtype.kind == "T":
+            ds[name] = var.astype(object)
+    return ds
 
 
 def describe_cube(path: str | Path) -> str:
