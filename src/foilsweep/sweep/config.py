@@ -349,8 +349,10 @@ def _describe(error: jsonschema.ValidationError) -> list[str]:
     if kind == "enum":
         return [f"{path}: must be one of {', '.join(map(str, arg))}; got {_show(value)}"]
     if kind == "const":
-        return [f"{path}: must be {arg!r} or an axis (a list, a start/stop/num range or a number); "
-                f"got {_show(value)}"]
+        return [
+            f"{path}: must be {arg!r} or an axis (a list, a start/stop/num range or a number); "
+            f"got {_show(value)}"
+        ]
     if kind == "minimum":
         if sch.get("type") == "integer" and arg == 1:
             return [f"{path}: must be a positive integer, got {_show(value)}"]
