@@ -126,6 +126,26 @@ def _accumulate(acc, wk, g0, h, hn, eps, mu_t, mu_f):
 
 
 @njit(cache=True)
+def _push_state(pos, vel, zh, wk, z):
+    """Shift position/velocity levels (k-1 -> k-2) and unknown levels, then store the accepted step."""
+    n1 = pos.shape[2]
+    for c in range(2):
+        for j in range(n1):
+            pos[1, c, j] = pos[0, c, j]
+            vel[1, c, j] = vel[0, c, j]
+    for j in range(n1):
+        pos[0, 0, j] = wk[X, j]
+        pos[0, 1, j] = wk[Y, j]
+        vel[0, 0, j] = wk[VX, j]
+        vel[0, 1, j] = wk[VY, j]
+    for level in range(zh.shape[0] - 1, 0, -1):
+        for j in range(z.size):
+            zh[level, j] = zh[level - 1, j]
+    for j in range(z.size):
+        zh[0, j] = z[j]
+
+
+@njit(cache=True)
 def _subdivided_step(k, dt, A, eps, mu_t, mu_f, tol, maxit, stall_after, hist_pos, hist_vel, hist_z, nhist,
                      H, acc, z, F, wk, rhs, prm, scratch, info, free, max_level):  # fmt: skip
     """Redo step k as 2, 4, ... 2**max_level substeps (variable-step BDF2) when the full step fails.
@@ -175,18 +195,7 @@ def _subdivided_step(k, dt, A, eps, mu_t, mu_f, tol, maxit, stall_after, hist_po
                 ok = False
                 break
             _accumulate(acc_try, wk, info[4], h, hs, eps, mu_t, mu_f)
-            for c in range(2):
-                for i in range(n1):
-                    sp[1, c, i] = sp[0, c, i]
-                    sv[1, c, i] = sv[0, c, i]
-            for i in range(n1):
-                sp[0, 0, i] = wk[X, i]
-                sp[0, 1, i] = wk[Y, i]
-                sv[0, 0, i] = wk[VX, i]
-                sv[0, 1, i] = wk[VY, i]
-            for i in range(m):
-                zs[1, i] = zs[0, i]
-                zs[0, i] = z[i]
+            _push_state(sp, sv, zs, wk, z)
         if ok:
             acc[:] = acc_try
             info[0] = iters
@@ -293,20 +302,7 @@ def run(
             power = acc[A_PREV_POWER]
             acc[A_SUB] += substeps
             refresh = True
-        # accepted: shift the histories
-        for c in range(2):
-            for j in range(n1):
-                hist_pos[1, c, j] = hist_pos[0, c, j]
-                hist_vel[1, c, j] = hist_vel[0, c, j]
-        for j in range(n1):
-            hist_pos[0, 0, j] = wk[X, j]
-            hist_pos[0, 1, j] = wk[Y, j]
-            hist_vel[0, 0, j] = wk[VX, j]
-            hist_vel[0, 1, j] = wk[VY, j]
-        for j in range(m):
-            hist_z[2, j] = hist_z[1, j]
-            hist_z[1, j] = hist_z[0, j]
-            hist_z[0, j] = z[j]
+        _push_state(hist_pos, hist_vel, hist_z, wk, z)
         nhist[0] = min(nhist[0] + 1, 2)
         nhist[1] = min(nhist[1] + 1, 3)
         if k % save_every == 0:
