@@ -230,14 +230,6 @@ def simulate(
 
     params = dict(A=A, B=B, mu_t=mu_t, mu_f=mu_f, base=base, n=n, steps_per_period=steps_per_period,
                   friction_eps=friction_eps, tol=tol)  # fmt: skip
-    if need_fd and not _initial_jacobian(
-        hist_pos, hist_vel, hist_z, nhist, H, free, A, B, mu_t, mu_f, eps, dt, t_start
-    ):
-        raise ConvergenceError(
-            f"singular Jacobian at the first step (t={dt:.6g}); parameters "
-            + ", ".join(f"{k}={v}" for k, v in params.items()),
-            t=dt, step=1, residual=float("nan"), parameters=params,
-        )  # fmt: skip
 
     nsave_total = (k_start + nsteps) // save_every - k_start // save_every
     # one allocation for everything saved (row 0 is the initial state of a fresh run): no copies later
@@ -257,13 +249,15 @@ def simulate(
         todo = min(chunk, nsteps - done)
         k = k_start + done
         nsaved = stepper.run(
-            todo, k, t_start + done * dt, dt, free, A, B, mu_t, mu_f, eps, tol, MAX_ITERATIONS, STALL_AFTER,
+            todo, k, need_fd and done == 0, dt, free, A, B, mu_t, mu_f, eps, tol, MAX_ITERATIONS, STALL_AFTER,
             hist_pos, hist_vel, hist_z, nhist, H, acc, save_every, MAX_SUBDIVISION,
             fields[isave:], scalars[isave:], ints[isave:], report,
         )  # fmt: skip
         isave += nsaved
         if report[stepper.F_CODE] != 0:
-            why = "a non-finite residual" if report[stepper.F_CODE] == 2 else "stalled"
+            why = {2: "met a non-finite residual", 3: "met a singular Jacobian"}.get(
+                int(report[stepper.F_CODE]), "stalled"
+            )
             raise ConvergenceError(
                 f"quasi-Newton solve {why} at t={report[stepper.F_T]:.6g} "
                 f"(step {int(report[stepper.F_STEP])}): "
@@ -311,31 +305,6 @@ def _initial_snapshot(hist_pos, hist_vel, kappa0, B):
     sc[stepper.S_BENDING] = 0.5 * B * np.sum(w * kappa0**2)
     sc[stepper.S_RESIDUAL] = 0.0
     return f, sc
-
-
-def _initial_jacobian(hist_pos, hist_vel, hist_z, nhist, H, free, A, B, mu_t, mu_f, eps, dt, t0):
-    """Forward-difference inverse Jacobian for the first step, at its predictor."""
-    from .kernel import _residual as r
-
-    n1 = hist_pos.shape[2]
-    m = hist_z.shape[1]
-    prm = np.zeros(r.N_PRM)
-    prm[[r.P_B, r.P_MUT, r.P_MUF, r.P_EPS2, r.P_H]] = B, mu_t, mu_f, eps * eps, 1.0 / (n1 - 1)
-    t1 = t0 + dt
-    prm[r.P_YLE] = A * math.sin(2 * math.pi * t1)
-    cv = 2.0 / dt
-    prm[r.P_CV], prm[r.P_CA] = cv, cv / dt
-    rhs = np.empty((4, n1))
-    rv = -cv * hist_pos[0] - hist_vel[0]
-    rhs[:2] = rv
-    rhs[2:] = (rv - hist_vel[0]) / dt
-    z = 2.0 * hist_z[0] - hist_z[1]
-    wk = np.zeros((r.N_ROWS, n1))
-    F = np.empty(m)
-    from .kernel import evaluate, fd_inverse_jacobian
-
-    evaluate(z, free, prm, rhs, wk, F)
-    return fd_inverse_jacobian(z, free, prm, rhs, wk, F, H, np.empty(m)) > 0
 
 
 def _restart_state(ds: xr.Dataset) -> dict:

@@ -17,7 +17,7 @@ from numba import njit
 from ._residual import P_B, P_CA, evaluate
 
 # return codes
-OK, STALLED, NOT_FINITE = 0, 1, 2
+OK, STALLED, NOT_FINITE, SINGULAR = 0, 1, 2, 3
 
 
 @njit(cache=True)

@@ -25,7 +25,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ._broyden import OK, fd_inverse_jacobian, solve
+from ._broyden import OK, SINGULAR, fd_inverse_jacobian, solve
 from ._residual import (
     DISS,
     KAPPA,
@@ -208,7 +208,7 @@ def _subdivided_step(k, dt, A, eps, mu_t, mu_f, tol, maxit, stall_after, hist_po
 def run(
     nsteps,
     k_start,
-    t_start,
+    fresh_jacobian,
     dt,
     free,
     A,
@@ -232,7 +232,10 @@ def run(
     out_ints,
     report,
 ):
-    """Advance ``nsteps`` steps from global step ``k_start`` at time ``t_start``.
+    """Advance ``nsteps`` steps from global step ``k_start`` (time ``k_start * dt``).
+
+    ``fresh_jacobian``: start from a finite-difference inverse Jacobian at the first step's predictor
+    (a fresh run) instead of the ``H`` passed in (a continued one).
 
     History (updated in place, so a later call continues seamlessly):
     ``hist_pos``/``hist_vel`` (2, 2, n+1): [level, x|y, node] for steps k-1 (level 0) and k-2;
@@ -261,7 +264,7 @@ def run(
     scratch = np.empty((6, m))
     info = np.zeros(5)
     two_pi = 2.0 * math.pi
-    refresh = False
+    refresh = fresh_jacobian
     isave = 0
     report[F_CODE] = OK
     for i in range(nsteps):
@@ -280,10 +283,16 @@ def run(
             else:
                 z[j] = hist_z[0, j]
         if refresh:
-            # after subdivided steps H belongs to the smaller step: start this one from a fresh Jacobian
+            # a fresh run, or H belongs to the smaller steps of a subdivision: a fresh Jacobian
             evaluate(z, free, prm, rhs, wk, F)
-            fd_inverse_jacobian(z, free, prm, rhs, wk, F, H, scratch[4])
             refresh = False
+            if fd_inverse_jacobian(z, free, prm, rhs, wk, F, H, scratch[4]) < 0:
+                report[F_CODE] = SINGULAR
+                report[F_STEP] = k
+                report[F_T] = t
+                report[F_STEPSIZE] = np.nan
+                report[F_RESIDUAL] = np.nan
+                return isave
         code = solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, info)
         if code == OK:
             power = _accumulate(acc, wk, info[4], h, dt, eps, mu_t, mu_f)
