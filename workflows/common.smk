@@ -12,6 +12,7 @@ import paths  # noqa: E402
 import profiles  # noqa: E402
 
 validate(config, schema="schemas/config.schema.yaml", set_default=True)
+paths.set_results(config["results"])
 
 PYTHON = sys.executable
 SCRIPTS = str(Path(workflow.basedir) / "workflows" / "scripts")

@@ -6,6 +6,15 @@ RESULTS = "results"
 SWEEP_SOURCES = "config/sweeps"
 
 
+def set_results(root: str) -> None:
+    """Where this run writes (config key ``results``): ``results`` for the quick and ci profiles,
+    ``results/paper`` for the committed paper-resolution gallery. Every name below is under it."""
+    global RESULTS, REPORT, PROVENANCE
+    RESULTS = root.rstrip("/") or "."
+    REPORT = f"{RESULTS}/report.md"
+    PROVENANCE = f"{RESULTS}/provenance.json"
+
+
 def sweep_source(sweep: str) -> str:
     """The sweep's own YAML (paper resolution), before the profile's overrides."""
     return f"{SWEEP_SOURCES}/{sweep}.yaml"
@@ -43,6 +52,7 @@ def benchmark(rule: str, name: str) -> str:
 
 
 REPORT = f"{RESULTS}/report.md"
+PROVENANCE = f"{RESULTS}/provenance.json"
 CLAIMS = "workflows/report/claims.yaml"
 FIGURE_EXTENSIONS = ("pdf", "png")
 

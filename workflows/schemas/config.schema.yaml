@@ -21,6 +21,13 @@ properties:
     minProperties: 1
     additionalProperties:
       $ref: "#/$defs/profile"
+  results:
+    description: >
+      Directory every output goes under (configs, cubes, fits, figures, report, logs, benchmarks).
+      config/paper.yaml sets results/paper, the committed gallery.
+    type: string
+    minLength: 1
+    default: results
   figures:
     description: Figure labels to build (FIGURES.md labels without `fig:`); default all fourteen.
     type: array

@@ -158,6 +158,29 @@ def protocol_text(config: dict) -> str:
     return f"{how}; analysed over the last {config['window']} periods"
 
 
+def source_commit() -> str:
+    """The git commit of the foilsweep sources this process runs ("+dirty" when they differ from it), or
+    "unknown" outside a git checkout (an installed wheel)."""
+    import subprocess
+
+    here = Path(__file__).resolve().parent
+    try:
+        head = subprocess.run(
+            ["git", "-C", str(here), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=10
+        )
+        if head.returncode != 0:
+            return "unknown"
+        dirty = subprocess.run(
+            ["git", "-C", str(here), "status", "--porcelain", "--", str(here.parent)],
+            capture_output=True,
+            text=True,
+            timeout=10,
+        )
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return head.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
+
+
 def _attrs(config: dict, fingerprint: str) -> dict:
     from foilsweep import __version__
 
@@ -170,6 +193,7 @@ def _attrs(config: dict, fingerprint: str) -> dict:
         "references": REFERENCES,
         "Conventions": "CF-1.10",
         "foilsweep_version": __version__,
+        "foilsweep_commit": source_commit(),
         "sweep_name": config["name"],
         "base": config["base"],
         "initial": config["initial"],
