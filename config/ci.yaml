@@ -24,8 +24,9 @@ profiles:
       periodorbit: {grid: {B: [0.6, 0.4]}, store: {phases: 4}}
       resonance_mu: {grid: {B: [0.5, 2.0, 5.0], mu_t: [0.5, 1.0]}}
       resonance_modes: {grid: {B: [6.0, 1.0]}, store: {phases: 4}}
-      resonance_A: {grid: {A: [0.05, 0.3], B: [1.0, 3.0]}, periods: 2, window: 1}
-      resonance_A_zoom: {grid: {A: [0.3], B: [3.0, 3.1]}, periods: 2, window: 1, store: {phases: 4}}
+      resonance_A: {grid: {A: [0.05, 0.3], B: [1.0, 3.0]}, periods: 2, window: 1, settle: null}
+      resonance_A_zoom: {grid: {A: [0.3], B: [3.0, 3.1]}, periods: 2, window: 1, settle: null,
+                         store: {phases: 4}}
       swim_mu_t: {grid: {B: [1.0, 10.0], mu_t: [1.0, 100.0]}}
       swim_modes: {grid: {B: [2.5, 10.0], mu_t: [10.0, 100.0]}, store: {phases: 4}}
       mut_scaling: {grid: {B: [10.0], mu_t: [1.0, 10.0, 100.0]}}

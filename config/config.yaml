@@ -3,6 +3,7 @@
 # Defaults of workflows/schemas/config.schema.yaml are repeated here on purpose (remote jobs do not see them).
 
 profile: quick
+results: results       # every output goes under here (config/paper.yaml: results/paper, the committed gallery)
 
 figures: [lincomp, lmcompA, periodiag, FreqMu1A0.3, periodorbit, periodiagA, resonancemu, resonanceA,
           SwimBvsMut, SwimMode, mutscaling, boundarylayer, SwimBvsA, SwimModeA]

@@ -12,6 +12,7 @@ import zarr
 
 import foilsweep
 from foilsweep.sweep import normalize_config, open_cube, run_sweep
+from foilsweep.sweep.points import settle_options
 from foilsweep.sweep.reduce import reduce_trajectory
 from foilsweep.sweep.standin import synthetic_point
 
@@ -48,6 +49,7 @@ def direct(config, **parameters):
         n=num["n"],
         steps_per_period=num["steps_per_period"],
         save_every=num["save_every"],
+        settle=settle_options(config),
     )
     return ds, reduce_trajectory(ds, config)
 

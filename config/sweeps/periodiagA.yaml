@@ -7,6 +7,7 @@ grid:
   mu_t: {start: 0.05, stop: 50.0, num: 19, spacing: log}
   mu_f: same
 periods: 200
+settle: {}            # stop each point once settled (foilsweep.settle, default tolerances); periods is the cap
 window: 50
 initial: rest
 periodicity: {max_period: 20}

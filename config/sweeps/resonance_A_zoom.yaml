@@ -7,6 +7,7 @@ grid:
   mu_t: [0.1]
   mu_f: same
 periods: 100
+settle: {}            # stop each point once settled (foilsweep.settle, default tolerances); periods is the cap
 window: 20
 initial: rest
 continuation: {axis: B, directions: [forward, backward]}

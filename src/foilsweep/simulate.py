@@ -13,6 +13,7 @@ import xarray as xr
 from . import __version__
 from .errors import ConvergenceError
 from .kernel import _stepper as stepper
+from .settle import SettleMonitor, check_settle, settle_attrs
 
 ArrayLike = np.ndarray | Callable[[np.ndarray], np.ndarray] | None
 
@@ -112,6 +113,7 @@ def simulate(
     friction_eps: float | None = None,
     tol: float | None = None,
     progress: Callable[[float, float], None] | None = None,
+    settle: dict | bool | None = None,
 ) -> xr.Dataset:
     """Simulate the heaved foil and return the trajectory.
 
@@ -145,6 +147,17 @@ def simulate(
         nonlinear-solve error stays a fixed fraction of the discretisation error. Default 1e-3.
     progress
         Optional callable ``progress(t, t_end)`` called every few periods.
+    settle
+        Stop once the state has settled, with ``periods`` as the cap (None, the default: run all of
+        ``periods``). ``True`` or a mapping of tolerances, keys and defaults in
+        :data:`foilsweep.settle.SETTLE_DEFAULTS`: ``rtol`` (5e-4, bound on the distance from the periodic
+        orbit over the trailing ``window`` periods, relative to the motion), ``drift`` (1e-5 per period,
+        free base: -u_bar and P_bar), ``window`` (20), ``fit`` (10), ``max_period`` (20), ``class_rtol``
+        (1e-3), ``min_periods`` (0), ``stop`` (True; False only monitors). The criterion is in
+        :mod:`foilsweep.settle`; the result's attributes ``periods_run``, ``settled``, ``contraction``
+        (|leading Floquet multiplier| of the orbit), ``settle_period``, ``settle_bound`` and
+        ``settled_after`` say what it found. Needs whole and half periods saved and a restart at a whole
+        period.
 
     Raises
     ------
@@ -198,6 +211,17 @@ def simulate(
         "friction_eps", DEFAULT_FRICTION_EPS if friction_eps is None else friction_eps
     )
     tol = _check_number("tol", DEFAULT_TOL if tol is None else tol, positive=True)
+    settle = check_settle(settle)
+    if settle is not None:
+        if steps_per_period % (2 * save_every) != 0:
+            raise ValueError(
+                f"settle needs the state at every half period: save_every={save_every} must divide "
+                f"steps_per_period/2 = {steps_per_period / 2:g}"
+            )
+        if prev is not None and prev["k"] % steps_per_period != 0:
+            raise ValueError(
+                f"settle needs a restart at a whole period; the restart ends at t={prev['t']:.6g}"
+            )
     free = base == "free"
     dt = 1.0 / steps_per_period
     eps = friction_eps * (2.0 * math.pi * A if A > 0 else 1.0)
@@ -242,6 +266,12 @@ def simulate(
     report = np.zeros(5)
     # a few calls so that progress can be shown and Ctrl-C honoured; never Python per step
     chunk = max(steps_per_period, (nsteps // 20) // steps_per_period * steps_per_period)
+    monitor = verdict = None
+    if settle is not None:
+        chunk = steps_per_period  # judged at every period boundary
+        monitor = SettleMonitor(settle, free, n, 2.0 * math.pi * A)
+        now = np.stack([hist_pos[0, 0], hist_pos[0, 1], hist_vel[0, 0], hist_vel[0, 1]])
+        monitor.push(_body_state(now, free), None, now[[1, 3], -1], None, math.nan, math.nan, np.ones(2))
     done = 0
     isave = extra
     t_end = t_start + nsteps * dt
@@ -272,6 +302,14 @@ def simulate(
         done += todo
         if progress is not None:
             progress(t_start + done * dt, t_end)
+        if monitor is not None and todo == steps_per_period:
+            verdict = _judge(monitor, fields, scalars, isave, steps_per_period // save_every, free, n)
+            if verdict.settled and settle["stop"]:
+                break
+    nsteps = done
+    if isave < fields.shape[0]:  # stopped early: keep what was computed
+        fields, scalars, ints = fields[:isave].copy(), scalars[:isave].copy(), ints[:isave].copy()
+    t_end = t_start + nsteps * dt
 
     k_saved = (np.arange(k_start // save_every + 1, (k_start + nsteps) // save_every + 1)) * save_every
     t = k_saved / steps_per_period
@@ -283,8 +321,34 @@ def simulate(
         "friction_eps": friction_eps, "friction_eps_absolute": eps, "tol": tol,
         "periods": periods, "t_start": t_start,
     }  # fmt: skip
+    attrs.update(settle_attrs(settle, verdict, nsteps / steps_per_period, monitor))
     return _dataset(t, s, fields, scalars, ints, attrs, hist_pos, hist_vel, hist_z, nhist, H, acc,
                     k_start + nsteps, t_end, prev)  # fmt: skip
+
+
+def _body_state(fields: np.ndarray, free: bool) -> np.ndarray:
+    """The state vector the settling criterion compares: y, y_t (and, free, x - x(0), x_t) on every node.
+    ``fields`` rows are x, y, x_t, y_t (the first four of the saved fields)."""
+    if free:
+        return np.concatenate([fields[0] - fields[0, 0], fields[1], fields[2], fields[3]])
+    return np.concatenate([fields[1], fields[3]])
+
+
+def _judge(monitor, fields, scalars, isave, per_period, free, n):
+    """Push the period that just ended (rows isave - per_period .. isave - 1) and judge settling."""
+    rows = slice(isave - per_period, isave)
+    end, mid = fields[isave - 1], fields[isave - 1 - per_period // 2]
+    tip = fields[rows, :, -1]
+    scale = 0.5 * (tip.max(axis=0) - tip.min(axis=0))[[1, 3]]
+    power = float(np.mean(scalars[rows, stepper.S_POWER]))
+    speed = math.nan
+    if free:
+        w = np.full(n + 1, 1.0 / n)
+        w[0] = w[-1] = 0.5 / n
+        speed = -float(np.mean(fields[rows, 2, :] @ w))
+    monitor.push(_body_state(end, free), _body_state(mid, free), end[[1, 3], -1], mid[[1, 3], -1], speed,
+                 power, scale)  # fmt: skip
+    return monitor.verdict()
 
 
 def _initial_snapshot(hist_pos, hist_vel, kappa0, B):

@@ -19,6 +19,8 @@ import jsonschema
 import numpy as np
 import yaml
 
+from ..settle import SETTLE_DEFAULTS
+
 __all__ = [
     "ConfigError",
     "Grid",
@@ -35,6 +37,8 @@ __all__ = [
 SWEPT = ("A", "B", "mu_t", "mu_f")
 DEFAULT_STORE = {"shapes": True, "tip": True, "spectrum": True, "phases": 10, "f_max": 5.0}
 DEFAULT_PERIODICITY = {"max_period": 20, "rtol": 1e-3}
+#: the settle keys a sweep sets (window, max_period and class_rtol come from its window and periodicity)
+DEFAULT_SETTLE = {k: SETTLE_DEFAULTS[k] for k in ("rtol", "drift", "fit", "min_periods")}
 DEFAULT_DIRECTIONS = ["forward", "backward"]
 # Lower bounds of each physical parameter, as simulate() enforces them: (bound, strict).
 _BOUNDS = {"A": (0.0, False), "B": (0.0, True), "mu_t": (0.0, False), "mu_f": (0.0, False)}
@@ -141,10 +145,23 @@ def normalize_config(raw: Any, source: str | None = None) -> dict:
     config["store"]["f_max"] = float(config["store"]["f_max"])
     if "continuation" in config:
         config["continuation"].setdefault("directions", list(DEFAULT_DIRECTIONS))
+    if config.get("settle", 0) is None:
+        del config["settle"]  # null is the fixed-length protocol, as if absent (same fingerprint)
+    elif "settle" in config:
+        config["settle"] = {**DEFAULT_SETTLE, **config["settle"]}
+        for key in ("rtol", "drift"):
+            config["settle"][key] = float(config["settle"][key])
     config["numerics"] = _resolve_numerics(config.get("numerics", {}), source)
     for key in ("friction_eps", "tol"):
         if key in config["numerics"]:
             config["numerics"][key] = float(config["numerics"][key])
+    spp, every = config["numerics"]["steps_per_period"], config["numerics"]["save_every"]
+    if "settle" in config and spp % (2 * every):
+        raise ConfigError(
+            [f"settle: needs the state at every half period, so numerics.save_every ({every}) must divide "
+             f"numerics.steps_per_period / 2 ({spp / 2:g})"],
+            source=source,
+        )  # fmt: skip
     return config
 
 
@@ -391,6 +408,14 @@ def _semantic_problems(obj: dict) -> list[str]:
         problems.append(f"window: must not exceed periods ({periods}), got {window}")
     numerics = obj.get("numerics") if isinstance(obj.get("numerics"), dict) else {}
     spp, every = numerics.get("steps_per_period"), numerics.get("save_every")
+    if isinstance(obj.get("settle"), dict):
+        if _is_int(spp) and _is_int(every) and spp >= 1 and every >= 1 and spp % (2 * every):
+            problems.append(
+                f"settle: needs the state at every half period, so numerics.save_every ({every}) must "
+                f"divide numerics.steps_per_period / 2 ({spp / 2:g})"
+            )
+        if _is_int(window) and window < 2:
+            problems.append(f"settle: needs a window of at least 2 periods to compare, got window {window}")
     if _is_int(spp) and _is_int(every) and spp >= 1 and every >= 1 and spp % every:
         problems.append(
             f"numerics.save_every: must divide numerics.steps_per_period ({spp}) so that whole "

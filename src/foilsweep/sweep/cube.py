@@ -20,6 +20,9 @@ from .config import Grid, canonical_json, config_fingerprint
 __all__ = [
     "CONVERGED",
     "FAILED",
+    "NOT_JUDGED",
+    "NOT_SETTLED",
+    "SETTLED",
     "PENDING",
     "ZARR_FORMAT",
     "CubeWriter",
@@ -33,6 +36,9 @@ __all__ = [
 ZARR_FORMAT = 3
 PENDING, CONVERGED, FAILED = 0, 1, 2
 STATUS_MEANINGS = "pending converged failed"
+#: values of the ``settled`` flag variable
+NOT_SETTLED, SETTLED, NOT_JUDGED = 0, 1, 2
+SETTLED_MEANINGS = "not_settled settled not_judged"
 REFERENCES = (
     "X. Wang and S. Alben, Dynamics and locomotion of flexible foils in a frictional environment, "
     "Proc. R. Soc. A (2018)"
@@ -121,6 +127,32 @@ def cube_variables(config: dict) -> dict[str, VariableSpec]:
         ),
         "iterations": VariableSpec((), "float64", "mean quasi-Newton iterations per saved step"),
         "t_end": VariableSpec((), "float64", "final simulated time"),
+        "periods_run": VariableSpec(
+            (),
+            "float64",
+            "heave periods simulated for the point (periods is the cap when settle is set)",
+            units="heave periods",
+        ),
+        "settled": VariableSpec(
+            (),
+            "int8",
+            "whether the state had settled onto a periodic orbit by the end of the point (foilsweep.settle)",
+            extra=(
+                ("flag_values", [NOT_SETTLED, SETTLED, NOT_JUDGED]),
+                ("flag_meanings", SETTLED_MEANINGS),
+                (
+                    "comment",
+                    "with settle set the point stopped when settled; without, it ran all periods "
+                    "and the criterion was only monitored; not_judged: window too short",
+                ),
+            ),
+        ),
+        "contraction": VariableSpec(
+            (),
+            "float64",
+            "modulus of the leading Floquet multiplier of the periodic orbit (of its N-period map), "
+            "fitted to the decay of the stroboscopic returns; NaN when not periodic or not measured",
+        ),
         "wall_time": VariableSpec((), "float64", "wall-clock time of the point", units="s"),
     }
     if config.get("continuation"):
@@ -155,6 +187,12 @@ def protocol_text(config: dict) -> str:
         )
     else:
         how = f"each point {start}, {config['periods']} periods"
+    if config.get("settle") is not None:
+        how += (
+            " at most, stopped once settled (foilsweep.settle: rtol "
+            + ", ".join(f"{k} {v}" for k, v in config["settle"].items())
+            + ")"
+        )
     return f"{how}; analysed over the last {config['window']} periods"
 
 

@@ -23,6 +23,7 @@ __all__ = [
     "encode_state",
     "run_link",
     "run_single",
+    "settle_options",
     "simulate_point",
     "warm_up",
 ]
@@ -106,7 +107,7 @@ def simulate_point(parameters: dict, config: dict, restart: xr.Dataset | None = 
     if restart is None:
         kwargs.update(base=config["base"], n=numerics["n"], steps_per_period=numerics["steps_per_period"])
         kwargs.update(_initial_state(config, parameters["A"], parameters["B"], numerics["n"]))
-    ds = simulate(**kwargs, restart=restart)
+    ds = simulate(**kwargs, restart=restart, settle=settle_options(config))
     try:
         values = reduce_trajectory(ds, config)
     except Exception as exc:  # noqa: BLE001 - say which half failed: the solver converged
@@ -114,6 +115,24 @@ def simulate_point(parameters: dict, config: dict, restart: xr.Dataset | None = 
             f"the simulation converged but its reduction failed: {_failure_message(exc)}"
         ) from exc
     return values, restart_state(ds)
+
+
+def settle_options(config: dict) -> dict | None:
+    """``simulate(settle=...)`` for a sweep point: the config's ``settle`` tolerances judged over its window
+    and periodicity test. Without ``settle`` the criterion only monitors (the point runs all of ``periods``
+    and the cube still says whether it had settled and how fast it contracted); None for a one-period
+    window, which cannot be judged."""
+    window = int(config["window"])
+    if window < 2:
+        return None
+    given = config.get("settle")
+    return dict(
+        given or {},
+        window=window,
+        max_period=config["periodicity"]["max_period"],
+        class_rtol=config["periodicity"]["rtol"],
+        stop=given is not None,
+    )
 
 
 def warm_up(config: dict) -> float:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from .cube import extra_coords
+from .cube import NOT_JUDGED, extra_coords
 
 __all__ = ["fit_length", "reduce_trajectory"]
 
@@ -89,4 +89,7 @@ def reduce_trajectory(ds: xr.Dataset, config: dict) -> dict[str, np.ndarray]:
     out["regularised_steps"] = np.int64(ds["regularised"].sum()) if "regularised" in ds else np.int64(-1)
     out["iterations"] = np.float64(ds["iterations"].mean()) if "iterations" in ds else np.float64(np.nan)
     out["t_end"] = np.float64(ds["t"][-1])
+    out["periods_run"] = np.float64(ds.attrs.get("periods_run", ds.attrs.get("periods", np.nan)))
+    out["settled"] = np.int8(ds.attrs.get("settled", NOT_JUDGED))
+    out["contraction"] = np.float64(ds.attrs.get("contraction", np.nan))
     return out
