@@ -19,3 +19,4 @@ rule all:
     input:
         figure_files(),
         paths.REPORT,
+        paths.PROVENANCE,

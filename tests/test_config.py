@@ -89,6 +89,10 @@ def test_minimal_design_config_is_valid():
         ("continuation", {"axis": "A"}, "continuation.axis: grid.A has a single value"),
         ("continuation", {"axis": "B", "directions": ["up"]}, "continuation.directions[0]: must be one of"),
         ("continuation", {"axis": "B", "directions": []}, "continuation.directions: must not be empty"),
+        ("settle", {"rtol": 0}, "settle.rtol: must be greater than 0, got 0"),
+        ("settle", {"fit": 2}, "settle.fit: must be at least 3, got 2"),
+        ("settle", {"tolerance": 1e-3}, "settle.tolerance: unknown key; allowed: drift, fit"),
+        ("settle", "yes", "settle: must be a mapping or null"),
     ],
 )
 def test_each_problem_names_its_key_path(path, value, expected):
@@ -139,6 +143,23 @@ def test_load_config_reports_yaml_syntax_and_missing_file(tmp_path):
         load_config(bad)
     with pytest.raises(ConfigError, match="cannot read"):
         load_config(tmp_path / "absent.yaml")
+
+
+def test_settle_needs_half_periods_and_a_window_and_fills_its_defaults():
+    config = with_change("settle", {})
+    config["numerics"] = {"steps_per_period": 400, "save_every": 400}
+    assert any(p.startswith("settle: needs the state at every half period") for p in validate_config(config))
+    config = with_change("settle", {"rtol": 1e-3})
+    config["window"] = 1
+    assert any(p.startswith("settle: needs a window of at least 2") for p in validate_config(config))
+    normal = normalize_config(with_change("settle", {"rtol": 1e-3}))
+    assert normal["settle"] == {"rtol": 1e-3, "drift": 1e-5, "fit": 10, "min_periods": 0}
+    # null is the fixed-length protocol, as if absent: the same cube fingerprint
+    from foilsweep.sweep.config import config_fingerprint
+
+    assert config_fingerprint(normalize_config(with_change("settle", None))) == config_fingerprint(
+        normalize_config(MINIMAL)
+    )
 
 
 def test_defaults_are_filled_in():

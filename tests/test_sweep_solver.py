@@ -189,3 +189,23 @@ def test_a_one_period_window_skips_only_the_periodicity_test(tmp_path):
     assert int(point.status) == 1, str(point.message.values)
     assert int(point.period) == 0 and np.isnan(float(point.periodicity_mismatch))
     assert float(point.amplitude) > 0 and np.isfinite(point.spectrum.values).all()
+
+
+def test_settled_sweep_stops_points_early_and_records_it(tmp_path):
+    config = dict(copy.deepcopy(CONFIG), periods=60, window=10, settle={"fit": 5})
+    out = run_sweep(config, out=tmp_path / "s.zarr", scheduler="synchronous", progress=False)
+    ds = open_cube(out).load()
+    assert (ds.status.values == 1).all(), ds.message.values
+    assert ds.settled.attrs["flag_meanings"] == "not_settled settled not_judged"
+    settled = ds.settled.values == 1
+    assert settled.any()
+    # a settled point stopped before the cap, at least window + fit periods in, and says how fast it contracted
+    assert (ds.periods_run.values[settled] < 60).all() and (ds.periods_run.values[settled] >= 15).all()
+    assert ((ds.contraction.values[settled] > 0) & (ds.contraction.values[settled] < 1)).all()
+    assert (ds.periods_run.values[~settled] == 60).all()
+    np.testing.assert_array_equal(ds.t_end.values, ds.periods_run.values)
+    # each point is what simulate with the same settle options and the reduction give
+    _, expected = direct(config, A=0.2, B=2.0, mu_t=1.0, mu_f=1.0)
+    point = ds.sel(A=0.2, B=2.0, mu_t=1.0)
+    for name in ("amplitude", "period", "periods_run", "settled", "contraction", "mean_power"):
+        np.testing.assert_allclose(point[name].values, expected[name], rtol=1e-12, err_msg=name)

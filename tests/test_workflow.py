@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 import os
 import shutil
@@ -11,6 +13,8 @@ from pathlib import Path
 
 import pytest
 import yaml
+
+from foilsweep.sweep import open_cube
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "workflows" / "lib"))
@@ -205,7 +209,7 @@ def test_ci_profile_end_to_end(tmp_path):
     """The whole workflow on the tiny ci profile: every figure, every fit and the report (CI runs this;
     skip locally with -m 'not slow' or FOILSWEEP_SKIP_E2E=1)."""
     target = copy_workflow(tmp_path)
-    result = snakemake(target, "--cores", "2", "--configfile", "config/ci.yaml", timeout=180)
+    result = snakemake(target, "--cores", "2", "--configfile", "config/ci.yaml", timeout=480)
     assert result.returncode == 0, result.stderr[-5000:]
     for label in paths.FIGURE_INPUTS:
         for ext in paths.FIGURE_EXTENSIONS:
@@ -219,6 +223,17 @@ def test_ci_profile_end_to_end(tmp_path):
     numbers = fitted_numbers(report)
     assert len(numbers) >= len(paths.FIT_INPUTS)
     assert all(math.isfinite(v) for v in numbers), numbers
+    # provenance: every sweep, its config's hash, the cores, and the counts of the cube itself
+
+    provenance = json.loads((target / paths.PROVENANCE).read_text())
+    assert provenance["cores"] == 2 and provenance["profile"] == "ci"
+    assert set(provenance["sweeps"]) == set(paths.all_sweeps())
+    for sweep, record in provenance["sweeps"].items():
+        config_bytes = (target / paths.sweep_config(sweep)).read_bytes()
+        assert record["config_sha256"] == hashlib.sha256(config_bytes).hexdigest(), sweep
+        status = open_cube(target / paths.cube(sweep)).status.values
+        assert record["points"] == status.size and record["converged"] == int((status == 1).sum()), sweep
+    assert provenance["core_hours"] > 0 and provenance["wall_seconds"] > 0
 
 
 @pytest.mark.parametrize(

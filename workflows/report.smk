@@ -22,3 +22,26 @@ rule report:
         "{params.python} {input.script} --claims {input.claims} --profile {params.profile}"
         " --figures {params.figures} --fits {input.fits} --cubes {input.cubes}"
         " --benchmarks {input.benchmarks} --out {output} > {log} 2>&1"
+
+
+rule provenance:
+    """What made the results: package version and commit (the run's and each cube's), the effective configs'
+    hashes, cores, wall time, core-hours, per sweep points converged / failed / settled."""
+    input:
+        configs=[paths.sweep_config(s) for s in SWEEPS],
+        cubes=[paths.cube(s) for s in SWEEPS],
+        benchmarks=[paths.benchmark("cube", s) for s in SWEEPS],
+        script=f"{SCRIPTS}/provenance.py",
+    output:
+        paths.PROVENANCE,
+    log:
+        paths.log("report", "provenance"),
+    params:
+        python=PYTHON,
+        profile=config["profile"],
+        cores=workflow.cores,
+    localrule: True
+    shell:
+        "{params.python} {input.script} --profile {params.profile} --cores {params.cores}"
+        " --configs {input.configs} --cubes {input.cubes} --benchmarks {input.benchmarks}"
+        " --out {output} > {log} 2>&1"

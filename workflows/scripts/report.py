@@ -79,7 +79,20 @@ def _cube_summary(path: str) -> dict:
         protocol=cube.attrs.get("protocol", ""),
         numerics=cube.attrs.get("numerics", ""),
         wall=wall,
+        settled=_settled_cell(cube, status),
     )
+
+
+def _settled_cell(cube, status: np.ndarray) -> str:
+    """ "settled / judged (mean periods run)" over the converged points, "-" for a cube without the flag."""
+    if "settled" not in cube:
+        return "-"
+    ok = status == 1
+    flags = np.asarray(cube["settled"].values)[ok]
+    judged = int(np.sum(flags != 2))
+    run = np.asarray(cube["periods_run"].values)[ok]
+    mean_run = float(np.nanmean(run)) if run.size else float("nan")
+    return f"{int(np.sum(flags == 1))} / {judged} ({mean_run:.0f} periods)"
 
 
 def _job_seconds(paths: list[str]) -> dict[str, tuple[float, float]]:
@@ -156,8 +169,9 @@ def main(argv=None) -> int:
         lines += [
             "## Cubes behind the figures",
             "",
-            "| cube | points | converged | failed | simulation s (sum over points) | job wall s | protocol |",
-            "|---|---|---|---|---|---|---|",
+            "| cube | points | converged | failed | settled / judged (mean periods run) "
+            "| simulation s (sum over points) | job wall s | protocol |",
+            "|---|---|---|---|---|---|---|---|",
         ]
         total = 0.0
         for path in args.cubes:
@@ -165,7 +179,8 @@ def main(argv=None) -> int:
             total += c["wall"] if math.isfinite(c["wall"]) else 0.0
             wall = jobs.get(c["name"], (float("nan"), float("nan")))[0]
             lines.append(
-                f"| {c['name']} | {c['points']} | {c['converged']} | {c['failed']} | {c['wall']:.1f} | "
+                f"| {c['name']} | {c['points']} | {c['converged']} | {c['failed']} | {c['settled']} | "
+                f"{c['wall']:.1f} | "
                 f"{wall:.1f} | {c['protocol']} |"
             )
         job_total = sum(v[0] for v in jobs.values() if math.isfinite(v[0]))

@@ -189,7 +189,7 @@ def protocol_text(config: dict) -> str:
         how = f"each point {start}, {config['periods']} periods"
     if config.get("settle") is not None:
         how += (
-            " at most, stopped once settled (foilsweep.settle: rtol "
+            " at most, stopped once settled (foilsweep.settle: "
             + ", ".join(f"{k} {v}" for k, v in config["settle"].items())
             + ")"
         )

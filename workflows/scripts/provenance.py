@@ -1,0 +1,117 @@
+"""Write the run's provenance (results/<root>/provenance.json): what made every committed figure.
+
+Usage: provenance.py --profile NAME --cores N --configs CFG ... --cubes CUBE ... --benchmarks TSV ... --out F
+
+Package version and git commit of this run and of each cube (a cube keeps the commit it was created by;
+a resumed cube its creator's), each effective sweep config with its sha256, the cores, the cube jobs'
+wall times, core-hours (the points' own wall times summed) and per sweep the points converged / failed /
+pending and, where the criterion judged them, settled / not settled with the periods actually run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import hashlib
+import json
+import math
+import platform
+from pathlib import Path
+
+import numpy as np
+
+
+def _job_wall(path: str) -> float:
+    rows = Path(path).read_text().splitlines()
+    if len(rows) < 2:
+        return math.nan
+    record = dict(zip(rows[0].split("\t"), rows[-1].split("\t"), strict=False))
+    return float(record.get("s", "nan"))
+
+
+def _count(values: np.ndarray, flag: int) -> int:
+    return int(np.sum(values == flag))
+
+
+def sweep_record(cube_path: str, config_path: str, benchmark: str | None) -> dict:
+    import xarray as xr
+
+    from foilsweep.sweep.cube import CONVERGED, FAILED, NOT_SETTLED, PENDING, SETTLED
+
+    cube = xr.open_zarr(cube_path)
+    status = np.asarray(cube["status"].values)
+    ok = status == CONVERGED
+    record = {
+        "cube": Path(cube_path).name,
+        "config": config_path,
+        "config_sha256": hashlib.sha256(Path(config_path).read_bytes()).hexdigest(),
+        "config_fingerprint": cube.attrs.get("config_fingerprint", ""),
+        "foilsweep_version": cube.attrs.get("foilsweep_version", ""),
+        "foilsweep_commit": cube.attrs.get("foilsweep_commit", "not recorded (cube older than the attr)"),
+        "created": cube.attrs.get("history", ""),
+        "protocol": cube.attrs.get("protocol", ""),
+        "numerics": json.loads(cube.attrs.get("numerics", "{}")),
+        "points": int(status.size),
+        "converged": _count(status, CONVERGED),
+        "failed": _count(status, FAILED),
+        "pending": _count(status, PENDING),
+        "simulation_core_seconds": float(np.nansum(cube["wall_time"].values)),
+        "job_wall_seconds": _job_wall(benchmark) if benchmark else math.nan,
+    }
+    if "settled" in cube:
+        settled = np.asarray(cube["settled"].values)[ok]
+        record["settled"] = _count(settled, SETTLED)
+        record["not_settled"] = _count(settled, NOT_SETTLED)
+        record["periods_run"] = float(np.nansum(np.asarray(cube["periods_run"].values)[ok]))
+        record["periods_cap"] = float(int(np.sum(ok)) * float(cube.attrs.get("periods", math.nan)))
+    return record
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--profile", required=True)
+    parser.add_argument("--cores", type=int, required=True)
+    parser.add_argument("--configs", nargs="+", required=True)
+    parser.add_argument("--cubes", nargs="+", required=True)
+    parser.add_argument("--benchmarks", nargs="*", default=[])
+    parser.add_argument("--out", required=True)
+    args = parser.parse_args(argv)
+    if len(args.configs) != len(args.cubes):
+        parser.error("--configs and --cubes must name the same sweeps in the same order")
+
+    import foilsweep
+    from foilsweep.sweep.cube import source_commit
+
+    bench = {Path(b).stem: b for b in args.benchmarks}
+    sweeps = {}
+    for config, cube in zip(args.configs, args.cubes, strict=True):
+        name = Path(cube).name.removesuffix(".zarr")
+        sweeps[name] = sweep_record(cube, config, bench.get(name))
+    walls = [s["job_wall_seconds"] for s in sweeps.values() if math.isfinite(s["job_wall_seconds"])]
+    core_seconds = sum(s["simulation_core_seconds"] for s in sweeps.values())
+    out = {
+        "profile": args.profile,
+        "written": dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "foilsweep_version": foilsweep.__version__,
+        "git_commit": source_commit(),
+        "commits_of_cubes": sorted({s["foilsweep_commit"] for s in sweeps.values()}),
+        "cores": args.cores,
+        "machine": f"{platform.machine()}, {platform.system()} {platform.release()}, "
+        f"Python {platform.python_version()}",
+        "wall_seconds": sum(walls),
+        "wall_seconds_comment": "cube jobs' wall times summed (each cube job uses every core; figures, "
+        "fits and the report add about a minute)",
+        "core_hours": core_seconds / 3600.0,
+        "core_hours_comment": "the points' own wall times summed (one core each)",
+        "points": sum(s["points"] for s in sweeps.values()),
+        "failed": sum(s["failed"] for s in sweeps.values()),
+        "sweeps": sweeps,
+    }
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(json.dumps(out, indent=1, sort_keys=False) + "\n")
+    print(args.out)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
