@@ -199,7 +199,7 @@ def test_settled_sweep_stops_points_early_and_records_it(tmp_path):
     assert ds.settled.attrs["flag_meanings"] == "not_settled settled not_judged"
     settled = ds.settled.values == 1
     assert settled.any()
-    # a settled point stopped before the cap, at least window + fit periods in, and says how fast it contracted
+    # a settled point stopped before the cap, at least window + fit periods in, with its contraction
     assert (ds.periods_run.values[settled] < 60).all() and (ds.periods_run.values[settled] >= 15).all()
     assert ((ds.contraction.values[settled] > 0) & (ds.contraction.values[settled] < 1)).all()
     assert (ds.periods_run.values[~settled] == 60).all()
