@@ -14,7 +14,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ._residual import P_B, P_CA, evaluate
+from ._residual import P_B, P_CA, evaluate, evaluate_from
 
 # return codes
 OK, STALLED, NOT_FINITE, SINGULAR = 0, 1, 2, 3
@@ -22,14 +22,23 @@ OK, STALLED, NOT_FINITE, SINGULAR = 0, 1, 2, 3
 
 @njit(cache=True)
 def fd_inverse_jacobian(z, free, prm, rhs, wk, F0, H, work):
-    """Refresh ``H`` with the inverse of a forward-difference Jacobian at ``z`` (F0 = F(z) on entry)."""
+    """Refresh ``H`` with the inverse of a forward-difference Jacobian at ``z`` (F0 = F(z) on entry, and
+    ``wk`` the fields of z: the columns are done last to first, each re-evaluating only the nodes it moves,
+    see ``evaluate_from``; ``wk`` is left at a perturbed point)."""
     m = z.size
+    n = wk.shape[1] - 1
     J = np.empty((m, m))
-    for j in range(m):
+    # curvature columns n-1 .. 0, then X0 of a free base (it moves every node: a full evaluation)
+    for jj in range(m):
+        j = n - 1 - jj if jj < n else n
         zj = z[j]
         step = 1e-7 * max(1.0, abs(zj))
         z[j] = zj + step
-        evaluate(z, free, prm, rhs, wk, work)
+        if j < n:
+            # the nodes beyond j still hold column j + 1's perturbed fields: redo from j on
+            evaluate_from(z, free, prm, rhs, wk, work, j)
+        else:
+            evaluate(z, free, prm, rhs, wk, work)
         z[j] = zj
         for i in range(m):
             J[i, j] = (work[i] - F0[i]) / step

@@ -16,6 +16,12 @@ normal balance twice from the free end, so that T(1) = kappa(1) = kappa_s(1) = 0
 Smooth terms use the trapezoidal rule; the friction integrals are done in closed form on each interval
 (``_friction.unit_velocity_mean``). The residual is F = kappa_new - kappa (and T(0)/ca for a free base, so
 that its Jacobian column for X0 is O(1)). Everything works on preallocated rows of ``wk``.
+
+A change of kappa_j moves only the nodes beyond j (theta is integrated from the leading edge), so
+``evaluate_from(..., j0)`` redoes the shape, the node fields and the interval friction means only from node
+j0 on, reusing the rows ``wk`` holds for the nodes before it (the backward sweep, cheap, is always redone):
+the same operations in the same order, so the same bits as a full ``evaluate``. The finite-difference
+Jacobian uses it for its columns.
 """
 
 import math
@@ -25,8 +31,8 @@ from numba import njit
 from ._friction import unit_velocity_mean
 
 # rows of the workspace
-KAPPA, THETA, COS, SIN, X, Y, VX, VY, AX, AY, US, UN, UM, AT, AN, TENSION, G, KNEW, DISS = range(19)
-N_ROWS = 19
+KAPPA, THETA, COS, SIN, X, Y, VX, VY, AX, AY, US, UN, UM, AT, AN, TENSION, G, KNEW, DISS, MS, MN = range(21)
+N_ROWS = 21  # MS, MN: interval means of the unit velocity (s and n components), kept for evaluate_from
 
 # entries of the parameter vector
 P_B, P_MUT, P_MUF, P_EPS2, P_H, P_CV, P_CA, P_YLE, P_X0 = range(9)
@@ -36,24 +42,32 @@ N_PRM = 9
 @njit(cache=True)
 def shape(z, free, prm, wk):
     """Fill kappa, theta, cos, sin, x, y rows of ``wk`` from the unknowns ``z``."""
+    _shape_from(z, free, prm, wk, 0)
+
+
+@njit(cache=True)
+def _shape_from(z, free, prm, wk, j0):
+    # nodes j0.. (j0 > 0: nodes before j0 are taken from wk; theta_j0 is the first that kappa_j0 changes)
     n = wk.shape[1] - 1
     h = prm[P_H]
     kap = wk[KAPPA]
-    for j in range(n):
+    for j in range(j0, n):
         kap[j] = z[j]
     kap[n] = 0.0
-    x0 = z[n] if free else prm[P_X0]
-    th = 0.0
-    c_prev = 1.0
-    s_prev = 0.0
-    xx = x0
-    yy = prm[P_YLE]
-    wk[THETA, 0] = 0.0
-    wk[COS, 0] = 1.0
-    wk[SIN, 0] = 0.0
-    wk[X, 0] = xx
-    wk[Y, 0] = yy
-    for j in range(1, n + 1):
+    if j0 == 0:
+        x0 = z[n] if free else prm[P_X0]
+        wk[THETA, 0] = 0.0
+        wk[COS, 0] = 1.0
+        wk[SIN, 0] = 0.0
+        wk[X, 0] = x0
+        wk[Y, 0] = prm[P_YLE]
+        j0 = 1
+    th = wk[THETA, j0 - 1]
+    c_prev = wk[COS, j0 - 1]
+    s_prev = wk[SIN, j0 - 1]
+    xx = wk[X, j0 - 1]
+    yy = wk[Y, j0 - 1]
+    for j in range(j0, n + 1):
         th += 0.5 * h * (kap[j - 1] + kap[j])
         c = math.cos(th)
         s = math.sin(th)
@@ -75,6 +89,13 @@ def evaluate(z, free, prm, rhs, wk, F):
     ``rhs`` rows 0..3 hold (rvx, rvy, rax, ray). Returns B kappa_s(0) (the vertical shear at the leading
     edge, from which the input power follows).
     """
+    return evaluate_from(z, free, prm, rhs, wk, F, 0)
+
+
+@njit(cache=True)
+def evaluate_from(z, free, prm, rhs, wk, F, j0):
+    """``evaluate`` for a ``z`` that differs only in entries j0.. (0 <= j0 < n, curvature entries) from
+    the point whose fields ``wk`` holds: bit for bit the same result, with the node work done from j0 on."""
     n = wk.shape[1] - 1
     h = prm[P_H]
     B = prm[P_B]
@@ -83,8 +104,8 @@ def evaluate(z, free, prm, rhs, wk, F):
     eps2 = prm[P_EPS2]
     cv = prm[P_CV]
     ca = prm[P_CA]
-    shape(z, free, prm, wk)
-    for j in range(n + 1):
+    _shape_from(z, free, prm, wk, j0)
+    for j in range(j0, n + 1):
         c = wk[COS, j]
         s = wk[SIN, j]
         vx = cv * wk[X, j] + rhs[0, j]
@@ -114,13 +135,21 @@ def evaluate(z, free, prm, rhs, wk, F):
     k_next = 0.0
     wk[G, n] = 0.0
     wk[KNEW, n] = 0.0
+    # intervals j0 - 1.. touch a node that changed; the others keep their means
+    jlo = j0 - 1 if j0 > 0 else 0
     for j in range(n - 1, -1, -1):
-        ms = 0.0
-        mn = 0.0
-        if friction:
-            ms, mn = unit_velocity_mean(
-                wk[US, j], wk[UN, j], wk[UM, j], wk[US, j + 1], wk[UN, j + 1], wk[UM, j + 1], eps2
-            )
+        if j >= jlo:
+            ms = 0.0
+            mn = 0.0
+            if friction:
+                ms, mn = unit_velocity_mean(
+                    wk[US, j], wk[UN, j], wk[UM, j], wk[US, j + 1], wk[UN, j + 1], wk[UM, j + 1], eps2
+                )
+            wk[MS, j] = ms
+            wk[MN, j] = mn
+        else:
+            ms = wk[MS, j]
+            mn = wk[MN, j]
         ssum += 0.5 * h * (wk[AT, j] + wk[AT, j + 1]) + muf * h * ms
         t = -0.5 * B * kap[j] * kap[j] - ssum
         wk[TENSION, j] = t
