@@ -1,8 +1,13 @@
 """Kernel speed: time per step, residual evaluations and iterations per step, compile time, memory,
 and the same steps done by a plain-numpy residual with scipy.optimize.root(method="broyden1").
 
-Run:  .venv/bin/python benchmarks/kernel.py [--periods P] [--case fixed|free]
-Prints a table; nothing is asserted (timings belong here, not in the tests).
+Run:  .venv/bin/python benchmarks/kernel.py [--periods P] [--repeats R]
+      .venv/bin/python benchmarks/kernel.py --scaling [--periods P] [--case fixed|free]
+The default prints the friction table of issue 8 (smooth, free-base and friction-dominated cases at n = 64,
+400 steps a period, every step saved): median time per step over ``--repeats`` runs interleaved case by
+case in this one process, residual evaluations per step and the steps needing more than 20 of them.
+``--scaling`` prints the n = 32, 64, 128 table against scipy and the compile time and memory.
+Nothing is asserted (timings belong here, not in the tests).
 """
 
 from __future__ import annotations
@@ -22,6 +27,15 @@ CASES = {
     "fixed": dict(A=0.1, B=1.0, mu_t=1.0, base="fixed"),
     "free": dict(A=0.1, B=10.0, mu_t=100.0, mu_f=0.01, base="free"),
 }
+# issue 8's table: the smooth case, the free base, and the friction-dominated fixed base
+FRICTION_TABLE = [
+    ("fixed, A = 0.1, B = 1, mu = 1", dict(A=0.1, B=1.0, mu_t=1.0, base="fixed")),
+    (
+        "free, A = 0.1, B = 10, mu_t = 100, mu_f = 0.01",
+        dict(A=0.1, B=10.0, mu_t=100.0, mu_f=0.01, base="free"),
+    ),
+    ("fixed, A = 0.1, B = 10, mu = 100", dict(A=0.1, B=10.0, mu_t=100.0, base="fixed")),
+]
 
 
 def compile_time() -> float:
@@ -105,12 +119,49 @@ def scipy_path(case: dict, ds, steps: int):
     return (time.perf_counter() - t0) / steps, nev / steps
 
 
+def friction_table(periods: float, repeats: int, n: int = 64) -> None:
+    """Issue 8's table, every case timed ``repeats`` times, interleaved, in this process; medians."""
+    import numpy as np
+
+    import foilsweep
+
+    for _, case in FRICTION_TABLE:
+        foilsweep.simulate(**case, n=n, periods=0.05)  # compile / load cache
+    times = {label: [] for label, _ in FRICTION_TABLE}
+    counts = {}
+    for _ in range(repeats):
+        for label, case in FRICTION_TABLE:
+            t0 = time.perf_counter()
+            ds = foilsweep.simulate(**case, n=n, periods=periods, save_every=1)
+            times[label].append((time.perf_counter() - t0) / (ds.sizes["t"] - 1))
+            counts[label] = ds.residual_evaluations.values[1:]  # deterministic: the same every repeat
+    print(f"n = {n}, 400 steps a period, {periods:g} periods, every step saved; median of {repeats} "
+          f"interleaved runs (foilsweep from {foilsweep.__file__})")  # fmt: skip
+    print(f"| {'case':<48} | {'us/step':>8} | {'residual evaluations/step':>25} | "
+          f"{'steps with > 20 evaluations (max)':>33} |")  # fmt: skip
+    print(f"|{'-' * 50}|{'-' * 10}|{'-' * 27}|{'-' * 35}|")
+    for label, _ in FRICTION_TABLE:
+        nev = counts[label]
+        many = f"{int((nev > 20).sum())} of {nev.size} ({int(nev.max())})"
+        print(f"| {label:<48} | {np.median(times[label]) * 1e6:>8.1f} | {nev.mean():>25.1f} | {many:>33} |")
+    spread = ", ".join(
+        f"{min(v) * 1e6:.0f}-{max(v) * 1e6:.0f}" for v in times.values()
+    )  # the noise of a shared machine
+    print(f"range of the {repeats} timings (us/step): {spread}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--periods", type=float, default=5.0, help="periods timed per n (default 5)")
+    ap.add_argument("--scaling", action="store_true", help="the n = 32, 64, 128 table against scipy")
+    ap.add_argument("--periods", type=float, default=None, help="periods timed (default 10; --scaling: 5)")
+    ap.add_argument("--repeats", type=int, default=5, help="interleaved repeats of the friction table")
     ap.add_argument("--case", choices=CASES, default="fixed")
     ap.add_argument("--scipy-steps", type=int, default=20)
     args = ap.parse_args()
+    if not args.scaling:
+        friction_table(10.0 if args.periods is None else args.periods, args.repeats)
+        return
+    args.periods = 5.0 if args.periods is None else args.periods
     case = CASES[args.case]
     print(f"case: {case}, steps_per_period=400 (defaults otherwise)")
     print(f"numba compile + import, empty cache: {compile_time():.1f} s")
