@@ -99,7 +99,8 @@ profiles:
       mut_scaling_short:
         grid:
           mu_t: {start: 1.0, stop: 1000.0, num: 7}
-        periods: 60                                # same grid, 60 vs 160 periods: exponent vs run length
+        periods: 40                                # same grid, 40 vs 160 periods: exponent vs run length
+        window: 20
         window: 20
       boundary_layer:
         grid:

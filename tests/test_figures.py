@@ -174,7 +174,7 @@ PANELS = {
     "resonanceA": 4,
     "SwimBvsMut": 2,
     "SwimMode": 4,
-    "mutscaling": 2,
+    "mutscaling": 4,  # long run (a, b) and short run (c, d), side by side
     "boundarylayer": 3,
     "SwimBvsA": 4,
     "SwimModeA": 2,
@@ -345,6 +345,10 @@ def test_scaling_and_boundary_layer_fits_on_synthetic_laws():
     cube = cubes_for("mutscaling")["cube"]
     fits = figures.scaling_fits(cube, mu_t_min=10)
     assert fits[10.0]["speed"]["exponent"] == pytest.approx(0.25, abs=1e-9)
+    narrow = figures.scaling_fits(cube, mu_t_min=30, mu_t_max=300)
+    assert narrow[10.0]["speed"]["points"] == 3 and narrow[10.0]["speed"]["exponent"] == pytest.approx(0.25)
+    one_row = figures.FIGURES["mutscaling"](cube=cube)
+    assert len(panels(one_row)) == 2
     assert fits[10.0]["power"]["exponent"] == pytest.approx(5 / 12, abs=1e-9)
     curves = figures.boundary_layer_curves(cubes_for("boundarylayer")["cube"])
     assert len(curves) == 4

@@ -9,6 +9,7 @@ from datetime import datetime, timezone
 
 import numpy as np
 import xarray as xr
+from threadpoolctl import threadpool_limits
 
 from . import __version__
 from .errors import ConvergenceError
@@ -275,37 +276,41 @@ def simulate(
     done = 0
     isave = extra
     t_end = t_start + nsteps * dt
-    while done < nsteps:
-        todo = min(chunk, nsteps - done)
-        k = k_start + done
-        nsaved = stepper.run(
-            todo, k, need_fd and done == 0, dt, free, A, B, mu_t, mu_f, eps, tol, MAX_ITERATIONS, STALL_AFTER,
-            hist_pos, hist_vel, hist_z, nhist, H, acc, save_every, MAX_SUBDIVISION,
-            fields[isave:], scalars[isave:], ints[isave:], report,
-        )  # fmt: skip
-        isave += nsaved
-        if report[stepper.F_CODE] != 0:
-            why = {2: "met a non-finite residual", 3: "met a singular Jacobian"}.get(
-                int(report[stepper.F_CODE]), "stalled"
-            )
-            raise ConvergenceError(
-                f"quasi-Newton solve {why} at t={report[stepper.F_T]:.6g} "
-                f"(step {int(report[stepper.F_STEP])}): "
-                f"last correction {report[stepper.F_STEPSIZE]:.3g}, scaled residual "
-                f"{report[stepper.F_RESIDUAL]:.3g}; parameters "
-                + ", ".join(f"{k}={v}" for k, v in params.items()),
-                t=float(report[stepper.F_T]),
-                step=int(report[stepper.F_STEP]),
-                residual=float(report[stepper.F_RESIDUAL]),
-                parameters=params,
-            )
-        done += todo
-        if progress is not None:
-            progress(t_start + done * dt, t_end)
-        if monitor is not None and todo == steps_per_period:
-            verdict = _judge(monitor, fields, scalars, isave, steps_per_period // save_every, free, n)
-            if verdict.settled and settle["stop"]:
-                break
+    # The kernel's LAPACK calls are on 65 x 65 matrices: a multithreaded BLAS only adds overhead there, and
+    # stalls badly when the other cores are busy (measured: np.linalg.inv at m = 65 took 7.9 ms instead of
+    # 0.09 ms with a second process running; free runs 2-3x slower). One BLAS thread for the whole loop.
+    with threadpool_limits(limits=1, user_api="blas"):
+        while done < nsteps:
+            todo = min(chunk, nsteps - done)
+            k = k_start + done
+            nsaved = stepper.run(
+                todo, k, need_fd and done == 0, dt, free, A, B, mu_t, mu_f, eps, tol, MAX_ITERATIONS,
+                STALL_AFTER, hist_pos, hist_vel, hist_z, nhist, H, acc, save_every, MAX_SUBDIVISION,
+                fields[isave:], scalars[isave:], ints[isave:], report,
+            )  # fmt: skip
+            isave += nsaved
+            if report[stepper.F_CODE] != 0:
+                why = {2: "met a non-finite residual", 3: "met a singular Jacobian"}.get(
+                    int(report[stepper.F_CODE]), "stalled"
+                )
+                raise ConvergenceError(
+                    f"quasi-Newton solve {why} at t={report[stepper.F_T]:.6g} "
+                    f"(step {int(report[stepper.F_STEP])}): "
+                    f"last correction {report[stepper.F_STEPSIZE]:.3g}, scaled residual "
+                    f"{report[stepper.F_RESIDUAL]:.3g}; parameters "
+                    + ", ".join(f"{k}={v}" for k, v in params.items()),
+                    t=float(report[stepper.F_T]),
+                    step=int(report[stepper.F_STEP]),
+                    residual=float(report[stepper.F_RESIDUAL]),
+                    parameters=params,
+                )
+            done += todo
+            if progress is not None:
+                progress(t_start + done * dt, t_end)
+            if monitor is not None and todo == steps_per_period:
+                verdict = _judge(monitor, fields, scalars, isave, steps_per_period // save_every, free, n)
+                if verdict.settled and settle["stop"]:
+                    break
     nsteps = done
     if isave < fields.shape[0]:  # stopped early: keep what was computed
         fields, scalars, ints = fields[:isave].copy(), scalars[:isave].copy(), ints[:isave].copy()

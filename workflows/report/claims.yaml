@@ -66,11 +66,13 @@ SwimMode:
   claim: "A travelling wave emerges at large mu_t; straight contours away from the leading edge."
 mutscaling:
   title: "fig:mutscaling - scaling with mu_t"
-  panels: "(a) log -u vs log mu_t; (b) log P vs log mu_t"
+  panels: "(a) log -u vs log mu_t; (b) log P vs log mu_t. Ours: (a), (b) the long run, (c), (d) the short run"
   case: "free, A = 0.1, mu_f = 0.01, B in {1, 5, 10, 100}"
   claim: >
     -u ~ mu_t^(1/4), P ~ mu_t^(5/12). (Protocol note: with mu_f = 0.01 the speed keeps rising for hundreds
-    of periods, so the exponents depend on run length and mu_t range.)
+    of periods, so the exponents depend on run length and mu_t range. Both protocols are shown side by side:
+    the long run in (a), (b) and the short run in (c), (d), each legend giving the slope over mu_t >= 10 and
+    over the shaded [100, 1000]; fits/scaling.json has all four with intervals.)
 boundarylayer:
   title: "fig:boundarylayer - the leading-edge boundary layer"
   panels: "(a) d_x y vs x; (b) d_x y mu_t^(1/4) vs x mu_t^(1/3); (c) d_x^4 y mu_t^(-3/4) vs x mu_t^(1/3)"

@@ -27,6 +27,7 @@ from foilsweep.figures import (
 from foilsweep.figures._common import branch_names, by_branch, converged, fmt, only, state_label, values
 from foilsweep.figures.derived import log_peaks, nearest_peak
 from foilsweep.figures.fixed import PAPER_ORBIT_STATES
+from foilsweep.figures.free import PROTOCOL_MU_T_RANGE
 
 
 def quantity(
@@ -265,43 +266,37 @@ def fit_swimming(cube, options) -> list[dict]:
 
 
 def fit_scaling(cube, options, short=None) -> list[dict]:
+    """The mu_t exponents on every protocol side by side: the long and the short run, each fitted over
+    mu_t >= mu_t_min and over PROTOCOL_MU_T_RANGE (where docs/protocol.md found the paper's 1/4)."""
     mu_t_min = float(options.get("mu_t_min", 10.0))
-    fits = scaling_fits(cube, mu_t_min=mu_t_min)
-    short_fits = scaling_fits(short, mu_t_min=mu_t_min) if short is not None else {}
-    periods = cube.attrs.get("periods", "?")
-    short_periods = short.attrs.get("periods", "?") if short is not None else None
+    lo, hi = PROTOCOL_MU_T_RANGE
+    runs = [("", cube)] + ([("_short", short)] if short is not None else [])
     out = []
-    for b, fit in fits.items():
-        for key, paper, text in (("speed", 0.25, "-u ~ mu_t^(1/4)"), ("power", 5 / 12, "P ~ mu_t^(5/12)")):
-            f = fit[key]
-            out.append(
-                quantity(
-                    f"scaling.B{fmt(b)}.{key}_exponent",
-                    f"exponent of {key} vs mu_t, B = {fmt(b)}, {periods} periods",
-                    f["exponent"],
-                    interval=f["interval"],
-                    paper=paper,
-                    check="within",
-                    tolerance=0.05,
-                    paper_text=text,
-                    note=f"{f['points']} points with mu_t >= {fmt(mu_t_min)}",
-                )
-            )
-            if b in short_fits:
-                g = short_fits[b][key]
-                out.append(
-                    quantity(
-                        f"scaling.B{fmt(b)}.{key}_exponent_short",
-                        f"exponent of {key} vs mu_t, B = {fmt(b)}, {short_periods} periods",
-                        g["exponent"],
-                        interval=g["interval"],
-                        paper=paper,
-                        check="within",
-                        tolerance=0.05,
-                        paper_text=text,
-                        note=f"change with run length: {f['exponent'] - g['exponent']:+.3g}",
+    for suffix, c in runs:
+        periods, window = c.attrs.get("periods", "?"), c.attrs.get("window", "?")
+        for rng, fits, where in (
+            ("", scaling_fits(c, mu_t_min=mu_t_min), f"mu_t >= {fmt(mu_t_min)}"),
+            ("_range", scaling_fits(c, mu_t_min=lo, mu_t_max=hi), f"{fmt(lo)} <= mu_t <= {fmt(hi)}"),
+        ):
+            for b, fit in fits.items():
+                for key, paper, text in (
+                    ("speed", 0.25, "-u ~ mu_t^(1/4)"),
+                    ("power", 5 / 12, "P ~ mu_t^(5/12)"),
+                ):
+                    f = fit[key]
+                    out.append(
+                        quantity(
+                            f"scaling.B{fmt(b)}.{key}_exponent{suffix}{rng}",
+                            f"exponent of {key} vs mu_t, B = {fmt(b)}, {periods} periods, {where}",
+                            f["exponent"],
+                            interval=f["interval"],
+                            paper=paper,
+                            check="within",
+                            tolerance=0.05,
+                            paper_text=text,
+                            note=f"{f['points']} points; run of {periods} periods, last {window} analysed",
+                        )
                     )
-                )
     cube1 = only(cube, keep=("B", "mu_t"))
     drift = np.abs(cube1["speed_drift"].values) * float(cube.attrs.get("window", 1))
     speed = np.abs(cube1["speed"].values)

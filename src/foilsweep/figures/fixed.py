@@ -144,11 +144,23 @@ def _run_note(cube: xr.Dataset) -> str:
         periods = periods or config.get("periods")
         window = window or config.get("window")
     parts = []
-    if periods:
+    stopped = _settled_share(cube)
+    if periods and stopped:
+        parts.append(f"up to {periods} periods ({stopped} stopped settled)")
+    elif periods:
         parts.append(f"{periods} periods")
     if window:
         parts.append(f"last {window} analysed")
     return ", ".join(parts) if parts else "run length as in the cube"
+
+
+def _settled_share(cube: xr.Dataset) -> str:
+    """"k of m points" that stopped settled before the cap, or "" when none did (a fixed-length cube)."""
+    if "settled" not in cube or "periods_run" not in cube or "periods" not in cube.attrs:
+        return ""
+    ok = converged(cube).values
+    stopped = ok & (cube["settled"].values == 1) & (cube["periods_run"].values < float(cube.attrs["periods"]))
+    return f"{int(stopped.sum())} of {int(ok.sum())} points" if stopped.any() else ""
 
 
 @styled

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
@@ -170,15 +172,15 @@ def plot_SwimModeA(cube: xr.Dataset, B_values=(1.8, 2.5)) -> Figure:
     return fig
 
 
-def scaling_fits(cube: xr.Dataset, mu_t_min: float = 10.0) -> dict:
-    """Power-law fits -u ~ mu_t^a and P ~ mu_t^b for each B over mu_t >= mu_t_min (converged points with
-    -u > 0): {B: {"speed": fit, "power": fit}} with fits from :func:`derived.powerlaw_fit`."""
+def scaling_fits(cube: xr.Dataset, mu_t_min: float = 10.0, mu_t_max: float = math.inf) -> dict:
+    """Power-law fits -u ~ mu_t^a and P ~ mu_t^b for each B over mu_t_min <= mu_t <= mu_t_max (converged
+    points with -u > 0): {B: {"speed": fit, "power": fit}} with fits from :func:`derived.powerlaw_fit`."""
     cube = only(cube, keep=("B", "mu_t"))
     out = {}
     for b in values(cube, "B"):
         part = cube.sel(B=b)
         mu_t = values(part, "mu_t")
-        ok = converged(part).values & (mu_t >= mu_t_min)
+        ok = converged(part).values & (mu_t >= mu_t_min) & (mu_t <= mu_t_max * (1 + 1e-9))
         out[float(b)] = {
             "speed": powerlaw_fit(mu_t[ok], part["speed"].values[ok]),
             "power": powerlaw_fit(mu_t[ok], part["mean_power"].values[ok]),
@@ -186,15 +188,15 @@ def scaling_fits(cube: xr.Dataset, mu_t_min: float = 10.0) -> dict:
     return out
 
 
-@styled
-def plot_mutscaling(cube: xr.Dataset, mu_t_min: float = 10.0, short_cube: xr.Dataset | None = None) -> Figure:
-    """fig:mutscaling: (a) log10(-u) and (b) log10(P) vs log10 mu_t for each B, with the paper's
-    mu_t^(1/4) and mu_t^(5/12) laws dashed and the exponents fitted over mu_t >= mu_t_min in the legend.
-    ``short_cube`` (same grid, shorter run) is drawn with open markers: how much the run length matters."""
-    cube = only(cube, keep=("B", "mu_t"))
-    short = only(short_cube, keep=("B", "mu_t")) if short_cube is not None else None
-    fits = scaling_fits(cube, mu_t_min)
-    fig, axes = new_figure(1, 2, (7.2, 3.3))
+#: the mu_t range of the protocol under which the paper's exponents were reproduced (docs/protocol.md)
+PROTOCOL_MU_T_RANGE = (100.0, 1000.0)
+
+
+def _scaling_row(axes, cube: xr.Dataset, mu_t_min: float, mu_t_range: tuple[float, float], label: str):
+    """One row of fig:mutscaling: -u and P vs mu_t for each B, slopes over mu_t >= mu_t_min and over
+    mu_t_range in the legend, the paper's slopes dashed, the range shaded."""
+    wide = scaling_fits(cube, mu_t_min)
+    narrow = scaling_fits(cube, *mu_t_range)
     mu_t = values(cube, "mu_t")
     for col, (variable, key, paper, ylabel) in enumerate(
         (
@@ -202,57 +204,65 @@ def plot_mutscaling(cube: xr.Dataset, mu_t_min: float = 10.0, short_cube: xr.Dat
             ("mean_power", "power", PAPER_POWER_EXPONENT, r"$\log_{10}\bar P$"),
         )
     ):
-        ax = axes[0, col]
+        ax = axes[col]
         top = []
         for k, b in enumerate(values(cube, "B")):
             part = cube.sel(B=b)
             v = part[variable].values.astype(float)
             ok = converged(part).values & (v > 0)
-            exponent = fits[float(b)][key]["exponent"]
+            a, c = wide[float(b)][key]["exponent"], narrow[float(b)][key]["exponent"]
             ax.plot(
                 np.log10(mu_t[ok]),
                 np.log10(v[ok]),
                 "-o",
                 markersize=3,
                 color=f"C{k}",
-                label=rf"$B = {fmt(b)}$: slope {exponent:.3f}",
+                label=rf"$B = {fmt(b)}$: {a:.2f} | {c:.2f}",
             )
             if ok.any():
                 top.append(np.log10(v[ok]).max())
-            if short is not None and float(b) in values(short, "B"):
-                sp = short.sel(B=b)
-                sv = sp[variable].values.astype(float)
-                sok = converged(sp).values & (sv > 0)
-                ax.plot(
-                    np.log10(values(sp, "mu_t")[sok]),
-                    np.log10(sv[sok]),
-                    ":o",
-                    markersize=3,
-                    markerfacecolor="none",
-                    color=f"C{k}",
-                    linewidth=0.7,
-                )
         if top and mu_t.size > 1:
             lx = np.log10(np.array([max(mu_t.min(), mu_t_min), mu_t.max()]))
             ax.plot(
-                lx,
-                max(top) + 0.15 + paper * (lx - lx[-1]),
-                "--",
-                color="0.3",
-                label=rf"paper: slope {paper:.3g}",
+                lx, max(top) + 0.15 + paper * (lx - lx[-1]), "--", color="0.3", label=f"paper: {paper:.3g}"
             )
+        ax.axvspan(*np.log10(mu_t_range), color="0.93", zorder=0)
+        shaded = f"[{fmt(mu_t_range[0])}, {fmt(mu_t_range[1])}]"
         ax.axvline(np.log10(mu_t_min), color="0.85", linewidth=0.6, zorder=0)
         ax.set_xlabel(r"$\log_{10}\mu_t$")
         ax.set_ylabel(ylabel)
-        ax.legend(loc="upper left", fontsize=6)
-        panel_label(ax, col)
+        ax.legend(
+            loc="upper left",
+            fontsize=5.5,
+            title=rf"slope: $\mu_t \geq {fmt(mu_t_min)}$ | shaded {shaded}",
+            title_fontsize=5.5,
+        )
+        ax.set_title(label, fontsize=8)
+
+
+@styled
+def plot_mutscaling(
+    cube: xr.Dataset,
+    mu_t_min: float = 10.0,
+    short_cube: xr.Dataset | None = None,
+    mu_t_range: tuple[float, float] = PROTOCOL_MU_T_RANGE,
+) -> Figure:
+    """fig:mutscaling: (a) log10(-u) and (b) log10(P) vs log10 mu_t for each B, with the paper's
+    mu_t^(1/4) and mu_t^(5/12) laws dashed and the exponents fitted over mu_t >= mu_t_min and over
+    ``mu_t_range`` (shaded) in the legend. ``short_cube`` (same grid, a shorter run) is a second row, (c)
+    and (d), each row labelled with its protocol: the exponents depend on the run length (docs/protocol.md),
+    so both are shown side by side."""
+    cube = only(cube, keep=("B", "mu_t"))
+    rows = [cube] + ([only(short_cube, keep=("B", "mu_t"))] if short_cube is not None else [])
+    fig, axes = new_figure(len(rows), 2, (7.2, 3.3 * len(rows)))
+    for r, c in enumerate(rows):
+        periods, window = c.attrs.get("periods", "?"), c.attrs.get("window", "?")
+        kind = "long run" if r == 0 else "short run"
+        _scaling_row(axes[r], c, mu_t_min, mu_t_range, f"{kind}: {periods} periods, last {window} analysed")
+        for col in range(2):
+            panel_label(axes[r, col], 2 * r + col)
     A = float(cube["A"].values)
-    note = f"; open markers: {short.attrs.get('periods', '?')} periods" if short is not None else ""
-    fig.suptitle(
-        rf"$A = {fmt(A)}$, {_mu_f_text(cube)}; {cube.attrs.get('periods', '?')} periods{note}; "
-        rf"slopes fitted for $\mu_t \geq {fmt(mu_t_min)}$",
-        fontsize=9,
-    )
+    fig.suptitle(rf"$A = {fmt(A)}$, {_mu_f_text(cube)}; each from rest", fontsize=9)
     return fig
 
 
