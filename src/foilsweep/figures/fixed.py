@@ -155,7 +155,7 @@ def _run_note(cube: xr.Dataset) -> str:
 
 
 def _settled_share(cube: xr.Dataset) -> str:
-    """"k of m points" that stopped settled before the cap, or "" when none did (a fixed-length cube)."""
+    """ "k of m points" that stopped settled before the cap, or "" when none did (a fixed-length cube)."""
     if "settled" not in cube or "periods_run" not in cube or "periods" not in cube.attrs:
         return ""
     ok = converged(cube).values
