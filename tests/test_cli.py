@@ -43,10 +43,13 @@ def test_dry_run_prints_grid_and_cost_and_writes_nothing(tmp_path, capsys):
     assert "A 2 x B 2 x mu_t 1 = 4 points" in text
     assert "4 periods x 20 steps at n = 8 = 80 steps" in text
     assert "estimated cost" in text and "core-hours" in text and "on 2 workers" in text
-    assert "measured:" in text and "us per step" in text
+    assert "us per step measured here over one period" in text
     assert not out.exists()
     assert main(["sweep", str(config), "--out", str(out), "--dry-run", "--no-measure"]) == 0
-    assert "model: 45 us per step" in capsys.readouterr().out
+    text = capsys.readouterr().out
+    # priced from the shipped cost table of measured points, or the model when none is shipped
+    assert "cell of (A, mu_t) at n = 64" in text or "model: 45 us per step" in text
+    assert "measured here" not in text
 
 
 def test_validate_lists_problems_with_key_paths(tmp_path, capsys):

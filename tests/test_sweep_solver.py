@@ -191,9 +191,11 @@ def test_a_one_period_window_skips_only_the_periodicity_test(tmp_path):
     assert float(point.amplitude) > 0 and np.isfinite(point.spectrum.values).all()
 
 
-def test_settled_sweep_stops_points_early_and_records_it(tmp_path):
+def test_settled_sweep_stops_points_early_and_records_it(tmp_path, capsys):
     config = dict(copy.deepcopy(CONFIG), periods=60, window=10, settle={"fit": 5})
-    out = run_sweep(config, out=tmp_path / "s.zarr", scheduler="synchronous", progress=False)
+    out = run_sweep(config, out=tmp_path / "s.zarr", scheduler="synchronous", progress=True)
+    # the end of a run prints the predicted cost beside the measured one
+    assert "cost: predicted" in capsys.readouterr().err
     ds = open_cube(out).load()
     assert (ds.status.values == 1).all(), ds.message.values
     assert ds.settled.attrs["flag_meanings"] == "not_settled settled not_judged"

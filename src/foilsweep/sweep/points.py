@@ -183,7 +183,7 @@ def _run(point_function: PointFunction, point: Point, config: dict, restart) -> 
     record["index"] = point.index
     record["label"] = point.label()
     record["values"]["message"] = record["message"]
-    record["values"]["wall_time"] = time.perf_counter() - start
+    record["values"]["wall_time"] = record["seconds"] = time.perf_counter() - start
     return record, state
 
 

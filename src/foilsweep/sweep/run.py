@@ -24,6 +24,7 @@ from .config import (
     load_config,
     normalize_config,
 )
+from .cost import PointCost, estimate_points
 from .cube import (
     CONVERGED,
     FAILED,
@@ -41,10 +42,6 @@ from .points import PointFunction, decode_state, run_link, run_single, simulate_
 from .progress import Progress, format_duration
 
 __all__ = ["FailedPointsError", "SweepError", "default_out", "plan_sweep", "run_sweep"]
-
-#: Seconds per time step at n = 64 measured on the prototype (DESIGN.md): about 3/4 of it scales with n
-#: (residual evaluations), 1/4 with n^2 (rank-one inverse-Jacobian updates).
-SECONDS_PER_STEP_N64 = 45e-6
 
 
 class SweepError(RuntimeError):
@@ -78,11 +75,11 @@ def _as_config(config: dict | str | os.PathLike) -> dict:
     return out
 
 
-def estimate_seconds_per_point(config: dict) -> float:
-    """Estimated single-core seconds of one point from a model of the kernel's cost (no measurement)."""
-    n = config["numerics"]["n"]
-    per_step = SECONDS_PER_STEP_N64 * (0.75 * n / 64 + 0.25 * (n / 64) ** 2)
-    return per_step * config["periods"] * config["numerics"]["steps_per_period"]
+def estimate_seconds(config: dict, grid: Grid, points: list[Point] | None = None) -> PointCost:
+    """Estimated single-core seconds of simulating ``points`` (default: every simulation of the grid) from
+    the measured cost table (:mod:`foilsweep.sweep.cost`): ``cap`` and ``expected`` (with settle)."""
+    chosen = points if points is not None else grid.points
+    return estimate_points(config, [p.parameters for p in chosen])
 
 
 def measure_seconds_per_step(config: dict, grid: Grid) -> float:
@@ -134,16 +131,27 @@ def plan_sweep(
                 pending = int(np.count_nonzero(read_status(out) == PENDING))
                 state = f"resume: {grid.size - pending} of {grid.size} points already finished"
     workers = workers or os.cpu_count() or 1
-    per_point = estimate_seconds_per_point(config)
-    basis = f"model: {SECONDS_PER_STEP_N64 * 1e6:.0f} us per step at n = 64, the DESIGN.md prototype"
+    estimate = estimate_seconds(config, grid)
+    per_point = estimate["expected"] / max(1, grid.size)
+    cap_per_point = estimate["cap"] / max(1, grid.size)
+    basis = estimate["basis"]
     if measure:
         try:
             per_step = measure_seconds_per_step(config, grid)
         except Exception as exc:  # noqa: BLE001 - a dry run still reports the model's figure
             basis += f"; measuring failed: {type(exc).__name__}: {exc}"
         else:
-            per_point = per_step * config["periods"] * config["numerics"]["steps_per_period"]
-            basis = f"measured: {per_step * 1e6:.1f} us per step over one period of the middle point"
+            scale = (
+                per_step
+                * config["periods"]
+                * config["numerics"]["steps_per_period"]
+                / max(cap_per_point, 1e-30)
+            )
+            per_point, cap_per_point = per_point * scale, cap_per_point * scale
+            basis += (
+                f"; rescaled to {per_step * 1e6:.1f} us per step measured here over one period of the middle "
+                "point"
+            )
     to_run = _points_to_simulate(grid, read_status(out) if state.startswith("resume") else None, out)
     return {
         "name": config["name"],
@@ -156,6 +164,7 @@ def plan_sweep(
         "steps_per_point": config["periods"] * config["numerics"]["steps_per_period"],
         "seconds_per_point": per_point,
         "core_seconds": per_point * to_run,
+        "core_seconds_cap": cap_per_point * to_run,
         "workers": workers,
         "wall_seconds": per_point * to_run / min(workers, max(1, _parallel_chains(grid, to_run))),
         "numerics": config["numerics"],
@@ -176,7 +185,12 @@ def describe_plan(plan: dict) -> str:
         f"  each point: {plan['protocol_periods']} periods x {num['steps_per_period']} steps"
         f" at n = {num['n']} = {plan['steps_per_point']} steps; window {plan['window']} periods",
         f"  estimated cost: {plan['seconds_per_point']:.3g} s per point, {plan['simulations']} simulations,"
-        f" {plan['core_seconds'] / 3600:.3g} core-hours; about {wall} on {plan['workers']} workers",
+        f" {plan['core_seconds'] / 3600:.3g} core-hours; about {wall} on {plan['workers']} workers"
+        + (
+            f" (at most {plan['core_seconds_cap'] / 3600:.3g} core-hours if no point settles)"
+            if plan["core_seconds_cap"] > plan["core_seconds"] * 1.001
+            else ""
+        ),
         f"  ({plan['basis']})",
     ]
     return "\n".join(lines)
@@ -369,6 +383,8 @@ def run_sweep(
     writer = CubeWriter(out, config, grid)
     pf = point_function or simulate_point
     new_failures: list[dict] = []
+    measured = 0.0
+    predicted = estimate_seconds(config, grid, [p for p in grid.points if status[p.index] == PENDING])
     cluster = own_client = bar = None
     try:
         if finished < grid.size:
@@ -390,6 +406,7 @@ def run_sweep(
                 grid.size, skipped=finished, failed=int(np.count_nonzero(status == FAILED)), enabled=progress
             )
             for record in records:  # each point is already in the cube
+                measured += float(record.get("seconds", 0.0))
                 if record["status"] == FAILED:
                     new_failures.append(record)
                 bar.update(failed=record["status"] == FAILED)
@@ -418,6 +435,13 @@ def run_sweep(
             f"sweep {config['name']}: {grid.size} points, {converged} converged, {failed} failed -> {out}",
             file=sys.stderr,
         )
+        if measured > 0:
+            print(
+                f"  cost: predicted {predicted['expected']:.0f} core-s (cap {predicted['cap']:.0f}), "
+                f"measured {measured:.0f} core-s (the points' wall times), measured/predicted "
+                f"{measured / max(predicted['expected'], 1e-9):.2f}",
+                file=sys.stderr,
+            )
         for record in new_failures[:5]:
             print(f"  failed: {record['label']}: {record['message']}", file=sys.stderr)
         if len(new_failures) > 5:
