@@ -174,6 +174,21 @@ def test_dry_run_on_the_ci_profile(tmp_path):
         assert any(line.split()[:2] == [rule, str(count)] for line in out.splitlines()), (rule, out[-2000:])
 
 
+def test_a_figure_subset_builds_and_reports_only_its_cubes(tmp_path):
+    """`figures: [...]` limits the cubes, fits, report and provenance to those figures (a partial gallery
+    says which figures it leaves out)."""
+    target = copy_workflow(tmp_path)
+    result = snakemake(
+        target, "-n", "-p", "--cores", "2", "--configfile", "config/ci.yaml", "--config", "figures=[lincomp]",
+        timeout=120,
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr[-3000:]
+    out = result.stdout + result.stderr
+    counts = {line.split()[0]: line.split()[1] for line in out.splitlines() if len(line.split()) == 2}
+    assert counts.get("cube") == "1" and counts.get("fit") == "1" and counts.get("figure") == "1", counts
+    assert "--left-out lmcompA" in out and "resonance_mu" not in out
+
+
 def test_dry_run_prints_the_paper_profile_cost(tmp_path):
     target = copy_workflow(tmp_path)
     result = snakemake(target, "-n", "--cores", "2", "--configfile", "config/paper.yaml", timeout=120)

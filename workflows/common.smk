@@ -18,6 +18,12 @@ PYTHON = sys.executable
 SCRIPTS = str(Path(workflow.basedir) / "workflows" / "scripts")
 SWEEPS = paths.all_sweeps()
 FIGURES = list(config.get("figures") or paths.FIGURE_INPUTS)
+# What the report, the fits and the provenance cover: the chosen figures' cubes and the fits that need no
+# other cube (all of them when `figures` is not set). SWEEPS stays every sweep, so any cube can be built.
+_FIGURE_SWEEPS = {c for label in FIGURES for c in paths.figure_cubes(label)}
+FITS = [f for f, inputs in paths.FIT_INPUTS.items()
+        if not config.get("figures") or set(inputs.values()) <= _FIGURE_SWEEPS]
+REPORT_SWEEPS = sorted(_FIGURE_SWEEPS | {c for f in FITS for c in paths.FIT_INPUTS[f].values()})
 
 _problems = profiles.check_profile(config, SWEEPS)
 _problems += [f"{paths.sweep_source(s)}: missing" for s in SWEEPS if not Path(paths.sweep_source(s)).exists()]
@@ -78,12 +84,12 @@ def wall_minutes(sweep):
 
 
 if config["cost"]["print"]:
-    _total = sum(core_seconds(s) for s in SWEEPS)
-    print(f"foilsweep profile {config['profile']!r}: {len(SWEEPS)} sweeps, "
-          f"{sum(PLANS[s]['simulations'] for s in SWEEPS)} simulations, estimated {_total / 3600:.3g} "
+    _total = sum(core_seconds(s) for s in REPORT_SWEEPS)
+    print(f"foilsweep profile {config['profile']!r}: {len(REPORT_SWEEPS)} sweeps, "
+          f"{sum(PLANS[s]['simulations'] for s in REPORT_SWEEPS)} simulations, estimated {_total / 3600:.3g} "
           f"core-hours (about {_total / 60 / config['dask']['workers']:.3g} min on "
           f"{config['dask']['workers']} workers)", file=sys.stderr)
-    for _s in SWEEPS:
+    for _s in REPORT_SWEEPS:
         _p = PLANS[_s]
         print(f"  {_s:18s} {_p['points']:6d} points x {_p['protocol_periods']:4d} periods "
               f"n={_p['numerics']['n']:<4d} {core_seconds(_s):9.0f} core-s", file=sys.stderr)

@@ -113,6 +113,9 @@ def main(argv=None) -> int:
     parser.add_argument("--claims", required=True)
     parser.add_argument("--profile", required=True)
     parser.add_argument("--figures", nargs="+", required=True)
+    parser.add_argument(
+        "--left-out", nargs="*", default=[], help="figures of the paper this report does not cover"
+    )
     parser.add_argument("--fits", nargs="*", default=[])
     parser.add_argument("--cubes", nargs="*", default=[])
     parser.add_argument(
@@ -132,6 +135,15 @@ def main(argv=None) -> int:
         " comparison."
         " Nothing is tuned to reach the paper's numbers.",
         "",
+    ]
+    if args.left_out:
+        lines += [
+            f"**This report covers {len(args.figures)} of {len(args.figures) + len(args.left_out)} figures.**"
+            f" Not in it: {', '.join(args.left_out)} (not selected in the workflow config's `figures`, e.g."
+            " because their sweeps had not finished when this report was written).",
+            "",
+        ]
+    lines += [
         "## Fitted numbers",
         "",
     ]
