@@ -284,6 +284,8 @@ def fit_scaling(cube, options, short=None) -> list[dict]:
                     ("power", 5 / 12, "P ~ mu_t^(5/12)"),
                 ):
                     f = fit[key]
+                    if rng and f["points"] < 3:
+                        continue  # too few mu_t in the range to fit (the ci grid); the wide fit stays
                     out.append(
                         quantity(
                             f"scaling.B{fmt(b)}.{key}_exponent{suffix}{rng}",
