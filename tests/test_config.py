@@ -78,7 +78,7 @@ def test_minimal_design_config_is_valid():
         ("window", 0, "window: must be a positive integer, got 0"),
         ("periods", "many", "periods: must be an integer, got 'many'"),
         ("window", 61, "window: must not exceed periods (60), got 61"),
-        ("numerics.n", 2, "numerics.n: must be at least 4, got 2"),
+        ("numerics.n", 2, "numerics.n: must be at least 8, got 2"),
         ("numerics.save_every", 7, "numerics.save_every: must divide numerics.steps_per_period (400)"),
         ("numerics.tol", 0, "numerics.tol: must be greater than 0, got 0"),
         ("initial", "moving", "initial: must be one of rest, paper, periodic"),

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import difflib
+from collections.abc import Iterator, Sequence
 import hashlib
 import importlib
 import inspect
@@ -19,6 +20,7 @@ import jsonschema
 import numpy as np
 import yaml
 
+from ..numerics import MIN_N, numerics_problems
 from ..settle import SETTLE_DEFAULTS
 
 __all__ = [
@@ -60,7 +62,38 @@ class ConfigError(ValueError):
 def schema() -> dict:
     """The JSON Schema of a sweep config (``foilsweep/sweep/config.schema.json``, shipped in the package)."""
     text = resources.files("foilsweep.sweep").joinpath("config.schema.json").read_text(encoding="utf-8")
-    return json.loads(text)
+    out = json.loads(text)
+    # One contract with simulate(): its smallest n, not a number typed twice.
+    out["properties"]["numerics"]["properties"]["n"]["minimum"] = MIN_N
+    return out
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """A safe loader that refuses a mapping key given twice (plain YAML keeps the last one silently)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen: dict = {}
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            try:
+                hash(key)
+            except TypeError:
+                continue  # the base class reports unhashable keys itself
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None,
+                    None,
+                    f"duplicate key {key!r} (first given on line {seen[key] + 1}); a YAML mapping keeps "
+                    "only the last, so say it once",
+                    key_node.start_mark,
+                )
+            seen[key] = key_node.start_mark.line
+        return super().construct_mapping(node, deep=deep)
+
+
+def load_yaml(text: str):
+    """Parse YAML as :func:`yaml.safe_load` does, but refuse duplicate mapping keys."""
+    return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
 
 
 def load_config(path: str | Path) -> dict:
@@ -88,7 +121,7 @@ def load_config(path: str | Path) -> dict:
     except OSError as exc:
         raise ConfigError([f"cannot read {path}: {exc.strerror or exc}"], source=str(path)) from None
     try:
-        raw = yaml.safe_load(text)
+        raw = load_yaml(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
@@ -215,6 +248,89 @@ class Point:
         return f"{text} ({self.branch})" if self.branch else text
 
 
+class Chains(Sequence):
+    """The chains of a grid, made on demand: a grid of a million points costs nothing until iterated.
+
+    Chain ``j`` of a plain grid is the point at flat index ``j`` (C order over the dims); of a
+    continuation grid, branch ``j // m`` and the ``j % m``-th combination (C order) of the other axes,
+    with ``m`` the number of those combinations.
+    """
+
+    def __init__(self, grid: Grid, continuation: dict | None):
+        self.grid = grid
+        self.swept = tuple(d for d in grid.dims if d != "branch")
+        self.shape = tuple(len(grid.coords[d]) for d in self.swept)
+        self.continuation = continuation
+        if continuation:
+            self.axis = self.swept.index(continuation["axis"])
+            self.others = [d for d in range(len(self.swept)) if d != self.axis]
+            self.rest_shape = tuple(self.shape[d] for d in self.others)
+            self.per_branch = int(np.prod(self.rest_shape))
+            self.order = np.argsort(grid.coords[self.swept[self.axis]], kind="stable")
+            self.branches = list(continuation["directions"])
+        self._values = {d: [float(v) for v in grid.coords[d]] for d in self.swept}
+
+    def __len__(self) -> int:
+        if not self.continuation:
+            return int(np.prod(self.shape))
+        return len(self.branches) * self.per_branch
+
+    def _point(self, branch_index, branch, idx) -> Point:
+        values = {d: self._values[d][i] for d, i in zip(self.swept, idx, strict=True)}
+        mu_f = values["mu_t"] if self.grid.mu_f_same else values["mu_f"]
+        index = ((branch_index,) if self.continuation else ()) + tuple(int(i) for i in idx)
+        return Point(index, values["A"], values["B"], values["mu_t"], mu_f, branch)
+
+    def __getitem__(self, j):
+        if isinstance(j, slice):
+            return [self[i] for i in range(*j.indices(len(self)))]
+        if j < 0:
+            j += len(self)
+        if not 0 <= j < len(self):
+            raise IndexError(j)
+        if not self.continuation:
+            return [self._point(0, None, np.unravel_index(j, self.shape))]
+        b, r = divmod(j, self.per_branch)
+        branch = self.branches[b]
+        rest = np.unravel_index(r, self.rest_shape) if self.rest_shape else ()
+        order = self.order[::-1] if branch == "backward" else self.order
+        chain = []
+        for i in order:
+            idx = [0] * len(self.swept)
+            idx[self.axis] = int(i)
+            for d, k in zip(self.others, rest, strict=True):
+                idx[d] = int(k)
+            chain.append(self._point(b, branch, idx))
+        return chain
+
+    def __iter__(self) -> Iterator[list[Point]]:
+        for j in range(len(self)):
+            yield self[j]
+
+
+class _Points(Sequence):
+    def __init__(self, chains: Chains):
+        self.chains = chains
+        self.per_chain = len(chains[0]) if len(chains) else 0
+
+    def __len__(self) -> int:
+        return len(self.chains) * self.per_chain
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return [self[k] for k in range(*i.indices(len(self)))]
+        if i < 0:
+            i += len(self)
+        if not 0 <= i < len(self):
+            raise IndexError(i)
+        c, k = divmod(i, self.per_chain)
+        return self.chains[c][k]
+
+    def __iter__(self):
+        for chain in self.chains:
+            yield from chain
+
+
 @dataclass
 class Grid:
     """The expanded grid of a normalised config.
@@ -223,13 +339,14 @@ class Grid:
     ``A, B, mu_t`` and ``mu_f`` unless ``mu_f: same``); ``coords`` their values. ``chains`` lists the
     simulations in the order they must run: one single-point chain per grid point, or for a continuation
     sweep one chain per branch and combination of the other axes, each point starting from the previous
-    point's final state.
+    point's final state. It is a lazy sequence (:class:`Chains`): the points of a large grid are made only
+    as they are visited, so planning and the template cost no more for a million points than for ten.
     """
 
     dims: tuple[str, ...]
     coords: dict[str, np.ndarray]
     mu_f_same: bool
-    chains: list[list[Point]] = field(default_factory=list)
+    chains: Sequence[list[Point]] = field(default_factory=list)
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -237,15 +354,26 @@ class Grid:
 
     @property
     def size(self) -> int:
-        return int(np.prod(self.shape))
+        return int(np.prod(self.shape, dtype=np.int64))
 
     @property
-    def points(self) -> list[Point]:
-        return [p for chain in self.chains for p in chain]
+    def single(self) -> bool:
+        """Whether every chain is one point (no continuation): chain j is then flat index j."""
+        return not isinstance(self.chains, Chains) or not self.chains.continuation
+
+    @property
+    def points(self) -> Sequence[Point]:
+        return _Points(self.chains) if isinstance(self.chains, Chains) else [p for c in self.chains for p in c]
 
 
 def axis_values(spec: Any) -> np.ndarray:
-    """The values of one grid axis: a list as given, a {start, stop, num, spacing} range, or one number."""
+    """The values of one grid axis, sorted ascending: a list, a {start, stop, num, spacing} range (a
+    descending range too), or one number. Sorted so that label slices (``cube.sel(A=slice(0.1, 0.2))``)
+    select what they say; the order a list was typed in means nothing to the cube."""
+    return np.sort(_axis_values(spec))
+
+
+def _axis_values(spec: Any) -> np.ndarray:
     if isinstance(spec, (int, float)) and not isinstance(spec, bool):
         return np.array([float(spec)])
     if isinstance(spec, dict):
@@ -261,8 +389,9 @@ def axis_values(spec: Any) -> np.ndarray:
 def expand_grid(config: dict) -> Grid:
     """Expand a config's grid into the cube's dims, coordinates and the ordered chains of points.
 
-    Accepts a raw or normalised config (a raw one is normalised first). A continuation sweep runs along
-    ``continuation.axis`` in increasing order on the ``forward`` branch and decreasing on ``backward``.
+    Accepts a raw or normalised config (a raw one is normalised first). Axis values are sorted ascending.
+    A continuation sweep runs along ``continuation.axis`` in increasing order on the ``forward`` branch and
+    decreasing on ``backward``. The chains are made lazily (see :class:`Grid`).
     """
     if "store" not in config or "numerics" not in config:
         config = normalize_config(config)
@@ -271,39 +400,12 @@ def expand_grid(config: dict) -> Grid:
     coords = {name: axis_values(grid[name]) for name in ("A", "B", "mu_t")}
     if not same:
         coords["mu_f"] = axis_values(grid["mu_f"])
-    swept = tuple(coords)
     continuation = config.get("continuation")
-    branches = list(continuation["directions"]) if continuation else [None]
-    dims = (("branch",) if continuation else ()) + swept
+    dims = (("branch",) if continuation else ()) + tuple(coords)
     if continuation:
-        coords = {"branch": np.array(branches, dtype=object), **coords}
+        coords = {"branch": np.array(list(continuation["directions"]), dtype=object), **coords}
     out = Grid(dims=dims, coords=coords, mu_f_same=same)
-
-    def make(branch_index, branch, idx):
-        values = {d: float(coords[d][i]) for d, i in zip(swept, idx, strict=True)}
-        mu_f = values["mu_t"] if same else values["mu_f"]
-        index = ((branch_index,) if continuation else ()) + tuple(idx)
-        return Point(index, values["A"], values["B"], values["mu_t"], mu_f, branch)
-
-    shape = tuple(len(coords[d]) for d in swept)
-    if not continuation:
-        out.chains = [[make(0, None, idx)] for idx in np.ndindex(*shape)]
-        return out
-    axis = swept.index(continuation["axis"])
-    others = [d for d in range(len(swept)) if d != axis]
-    for b, branch in enumerate(branches):
-        order = np.argsort(coords[swept[axis]], kind="stable")
-        if branch == "backward":
-            order = order[::-1]
-        for rest in np.ndindex(*(shape[d] for d in others)):
-            chain = []
-            for i in order:
-                idx = [0] * len(swept)
-                idx[axis] = int(i)
-                for d, r in zip(others, rest, strict=True):
-                    idx[d] = r
-                chain.append(make(b, branch, idx))
-            out.chains.append(chain)
+    out.chains = Chains(out, continuation)
     return out
 
 
@@ -416,10 +518,10 @@ def _semantic_problems(obj: dict) -> list[str]:
             )
         if _is_int(window) and window < 2:
             problems.append(f"settle: needs a window of at least 2 periods to compare, got window {window}")
-    if _is_int(spp) and _is_int(every) and spp >= 1 and every >= 1 and spp % every:
-        problems.append(
-            f"numerics.save_every: must divide numerics.steps_per_period ({spp}) so that whole "
-            f"periods are saved, got {every}"
+    if _is_int(spp) and _is_int(every) and spp >= 1 and every >= 1:
+        problems.extend(
+            f"numerics.{key}: {message}"
+            for key, message in numerics_problems(steps_per_period=spp, save_every=every, prefix="numerics.")
         )
     for key in ("friction_eps", "tol"):
         value = numerics.get(key)
@@ -545,14 +647,9 @@ def _resolve_numerics(given: dict, source: str | None) -> dict:
     if problems:
         raise ConfigError(problems, source=source)
     numerics.setdefault("save_every", default_save_every(numerics["steps_per_period"]))
-    if numerics["steps_per_period"] % numerics["save_every"]:
-        raise ConfigError(
-            [
-                f"numerics.save_every: must divide numerics.steps_per_period "
-                f"({numerics['steps_per_period']}), got {numerics['save_every']}"
-            ],
-            source=source,
-        )
+    bad = numerics_problems(**{k: numerics[k] for k in ("n", "steps_per_period", "save_every")}, prefix="numerics.")
+    if bad:
+        raise ConfigError([f"numerics.{key}: {message}" for key, message in bad], source=source)
     return numerics
 
 
