@@ -4,12 +4,20 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from collections.abc import Sequence
 
 __all__ = ["main"]
 
-EXIT_OK, EXIT_FAILED_POINTS, EXIT_BAD_INPUT = 0, 1, 2
+#: exit codes (docs/sweeps.md): distinct, so a script can tell them apart
+EXIT_OK = 0
+EXIT_FAILED_POINTS = 1  # --strict and the cube holds failed points
+EXIT_BAD_INPUT = 2  # invalid config or arguments, a refused cube, a sweep too large to fit
+EXIT_DAMAGED = 3  # verify found damage, or a cube whose coordinates or metadata are damaged
+EXIT_LOCKED = 4  # another run holds the cube
+EXIT_INTERNAL = 70  # an unexpected error (a bug, out of memory): one line, see FOILSWEEP_TRACEBACK=1
+EXIT_INTERRUPTED = 130
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -58,6 +66,15 @@ def _parser() -> argparse.ArgumentParser:
 
     show = sub.add_parser("show", help="summarise a cube: dims, status counts, provenance")
     show.add_argument("cube", help="the cube's zarr directory")
+    show.add_argument("--verify", action="store_true", help="also read every chunk (as `foilsweep verify`)")
+
+    verify = sub.add_parser(
+        "verify",
+        help="read every chunk of a cube and name each damaged point and file (exit 3 if any)",
+        description="Read every chunk (checking crc32c checksums) and name each damaged point and file; "
+        "resuming the sweep recomputes the damaged points.",
+    )
+    verify.add_argument("cube", help="the cube's zarr directory")
 
     validate = sub.add_parser("validate", help="check sweep configs and list every problem")
     validate.add_argument("configs", nargs="+", help="YAML configs")
@@ -98,14 +115,20 @@ def _run_on_slurm(args, run_options: dict) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of ``foilsweep``: the exit status is 0 ok, 1 failed points (--strict), 2 bad input."""
+    """Entry point of ``foilsweep``: the exit status is 0 ok, 1 failed points (--strict), 2 bad input,
+    3 damaged cube, 4 cube locked by another run, 70 internal error, 130 interrupted."""
     args = _parser().parse_args(argv)
     from foilsweep import sweep
 
     try:
-        if args.command == "show":
-            print(sweep.describe_cube(args.cube))
-            return EXIT_OK
+        if args.command in ("show", "verify"):
+            if args.command == "show":
+                print(sweep.describe_cube(args.cube))
+                if not args.verify:
+                    return EXIT_OK
+            report = sweep.verify_cube(args.cube)
+            print(report.describe())
+            return EXIT_OK if report.ok else EXIT_DAMAGED
         if args.command == "validate":
             bad = 0
             for path in args.configs:
@@ -123,6 +146,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                 args.config, out=args.out, workers=args.workers, measure=not args.no_measure
             )
             print(describe_plan(plan))
+            if plan.get("fits"):
+                print(f"  refused: {plan['fits']}")
+                return EXIT_BAD_INPUT
             return EXIT_OK
         run_options = {
             "out": args.out,
@@ -141,12 +167,28 @@ def main(argv: Sequence[str] | None = None) -> int:
     except sweep.FailedPointsError as exc:
         print(f"foilsweep: {exc}", file=sys.stderr)
         return EXIT_FAILED_POINTS
+    except sweep.CubeLockedError as exc:
+        print(f"foilsweep: {exc}", file=sys.stderr)
+        return EXIT_LOCKED
+    except sweep.CubeDamagedError as exc:
+        print(f"foilsweep: {exc}", file=sys.stderr)
+        return EXIT_DAMAGED
     except (sweep.ConfigError, sweep.SweepError, OSError, ValueError) as exc:
         print(f"foilsweep: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("foilsweep: interrupted; run the same command again to resume", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
+    except Exception as exc:  # noqa: BLE001 - anything else is a bug or the machine: one line, own code
+        if os.environ.get("FOILSWEEP_TRACEBACK") == "1":
+            raise
+        text = " ".join(str(exc).split())[:300] or "(no message)"
+        print(
+            f"foilsweep: internal error: {type(exc).__name__}: {text} "
+            "(FOILSWEEP_TRACEBACK=1 shows the traceback; please report it)",
+            file=sys.stderr,
+        )
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":

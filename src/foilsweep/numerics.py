@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numbers
 
-__all__ = ["MIN_N", "numerics_problems"]
+__all__ = ["MIN_N", "numerics_problems", "trajectory_bytes"]
 
 #: the fewest arclength intervals the kernel accepts (its stencils need a few interior nodes)
 MIN_N = 8
@@ -49,3 +49,16 @@ def numerics_problems(
             )
         )
     return out
+
+
+#: float64 values saved per node and per saved step (x, y, x_t, y_t, kappa, tension), and per saved step
+_FIELDS, _SCALARS_AND_INTS = 6, 16
+
+
+def trajectory_bytes(n: int, saved_steps: int, free: bool = True) -> int:
+    """Bytes a trajectory of ``saved_steps`` saved steps at ``n`` intervals needs in memory: the saved
+    arrays (allocated at once, and about as much again when reduced or copied) plus the solver's dense
+    m x m matrices (inverse Jacobian, finite-difference Jacobian, LAPACK work)."""
+    m = n + 1 if free else n
+    saved = saved_steps * (_FIELDS * (n + 1) + _SCALARS_AND_INTS) * 8
+    return int(2 * saved + 6 * m * m * 8)

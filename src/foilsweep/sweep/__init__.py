@@ -15,10 +15,23 @@ from .config import (
     validate_config,
 )
 from .cube import describe_cube, open_cube
-from .run import FailedPointsError, SweepError, plan_sweep, run_sweep
+from .run import (
+    CubeDamagedError,
+    CubeLockedError,
+    FailedPointsError,
+    SweepError,
+    TooLargeError,
+    plan_sweep,
+    run_sweep,
+)
+from .verify import verify_cube
 
 __all__ = [
     "ConfigError",
+    "CubeDamagedError",
+    "CubeLockedError",
+    "TooLargeError",
+    "verify_cube",
     "FailedPointsError",
     "Grid",
     "Point",

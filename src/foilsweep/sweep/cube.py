@@ -249,17 +249,42 @@ def _attrs(config: dict, fingerprint: str) -> dict:
     return attrs
 
 
+#: dataset attribute of a cube whose every array carries crc32c checksums and whose finished points have
+#: every chunk written (even one equal to the fill value), so a missing chunk is damage, not "empty"
+INTEGRITY = "crc32c-v1"
+
+
+def checksum_codecs(compress: bool) -> list:
+    """The bytes codecs of every cube array: zstd (for arrays worth compressing), then zarr's crc32c."""
+    from zarr.codecs import Crc32cCodec, ZstdCodec
+
+    return [ZstdCodec(level=0, checksum=False), Crc32cCodec()] if compress else [Crc32cCodec()]
+
+
 def write_template(path: str | Path, config: dict, grid: Grid) -> None:
     """Write the empty cube (coordinates, attributes, unwritten chunk-1 arrays) atomically at ``path``.
 
     The template goes to a sibling temporary directory first and is renamed into place, so a crash never
     leaves a half-written template under ``path``. Data chunks are not written (``compute=False``): they
-    read as the fill value (NaN, 0, false, status pending) until their point is written.
+    read as the fill value (NaN, 0, false, status pending) until their point is written. The work is
+    metadata only, whatever the grid's size: each variable is one lazy dask block (zarr chunks stay 1
+    per point) and the string variables are created empty straight through zarr.
     """
     path = Path(path)
     tmp = path.with_name(f".{path.name}.template-{os.getpid()}")
     if tmp.exists():
         shutil.rmtree(tmp)
+    try:
+        _write_template(tmp, config, grid)
+        if path.exists():
+            shutil.rmtree(path)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _write_template(tmp: Path, config: dict, grid: Grid) -> None:
     coords: dict = {}
     for d in grid.dims:
         attrs = _coord_attrs(d)
@@ -273,30 +298,42 @@ def write_template(path: str | Path, config: dict, grid: Grid) -> None:
     for d, (values, attrs) in extra_coords(config).items():
         coords[d] = (d, values, attrs)
     ds = xr.Dataset(coords=coords)
+    encoding = {c: {"compressors": checksum_codecs(False)} for c in ds.coords}
     chunk_swept = (1,) * len(grid.dims)
-    encoding = {}
+    strings = {}
     for name, spec in cube_variables(config).items():
         dims = grid.dims + spec.dims
         extra_shape = tuple(ds.sizes[d] for d in spec.dims)
         shape = grid.shape + extra_shape
         chunks = chunk_swept + extra_shape
         if spec.dtype == "object":
-            # Strings cannot be a lazy template (xarray would load them to pick a dtype): write "" eagerly.
-            data = np.full(shape, "", dtype=object)
-        else:
-            data = da.zeros(shape, dtype=spec.dtype, chunks=chunks)
-        ds[name] = (dims, data, spec.attrs)
-        encoding[name] = {"chunks": chunks}
-        if not spec.dims:
-            # One value per chunk: compressing it costs time (~15 % of a point's write) and saves nothing.
-            encoding[name]["compressors"] = None
+            strings[name] = (dims, shape, chunks, spec)
+            continue
+        # One dask block per variable: the template's cost must not grow with the grid (compute=False
+        # writes no chunk anyway; chunk-1 blocks made a 10^5-point template take minutes).
+        ds[name] = (dims, da.zeros(shape, dtype=spec.dtype, chunks=shape), spec.attrs)
+        # One value per chunk: compressing it costs time (~15 % of a point's write) and saves nothing.
+        encoding[name] = {"chunks": chunks, "compressors": checksum_codecs(bool(spec.dims))}
     ds.attrs.update(_attrs(config, config_fingerprint(config)))
+    ds.attrs["integrity"] = INTEGRITY
     ds.to_zarr(tmp, mode="w-", compute=False, zarr_format=ZARR_FORMAT, consolidated=False, encoding=encoding)
+    group = zarr.open_group(str(tmp), mode="r+", use_consolidated=False)
+    extra = {"coordinates": "mu_f"} if grid.mu_f_same else {}
+    for name, (dims, shape, chunks, spec) in strings.items():
+        # Strings cannot be a lazy xarray template (it would load them to pick a dtype): made empty here,
+        # reading as "" until written.
+        group.create_array(
+            name,
+            shape=shape,
+            chunks=chunks,
+            dtype=str,
+            fill_value="",
+            compressors=checksum_codecs(False),
+            dimension_names=list(dims),
+            attributes={**spec.attrs, **extra},
+        )
     # Consolidated now too (point writes change no metadata), so even an interrupted cube opens quietly.
     consolidate(tmp)
-    if path.exists():
-        shutil.rmtree(path)
-    os.replace(tmp, path)
 
 
 def _coord_attrs(name: str) -> dict:
@@ -351,7 +388,11 @@ class CubeWriter:
             if data.data_vars:
                 # consolidated=None reads the array metadata from the consolidated template in one go (a
                 # third of the write's cost otherwise); a region write leaves that metadata as it is.
-                data.to_zarr(self.path, region=region, mode="r+", consolidated=None)
+                # write_empty_chunks: a finished point has every chunk on disk (even all-NaN), so a missing
+                # chunk is damage that verify can name (cube.INTEGRITY).
+                data.to_zarr(
+                    self.path, region=region, mode="r+", consolidated=None, write_empty_chunks=True
+                )
             # The commit mark: one byte into the point's own status chunk, straight through zarr (an xarray
             # region write of it costs ten times more and says nothing more).
             zarr.open_group(str(self.path), mode="r+")["status"][tuple(index)] = np.int8(status)
@@ -368,8 +409,19 @@ class CubeWriter:
 
 
 def read_status(path: str | Path) -> np.ndarray:
-    """The status array of a cube (0 pending, 1 converged, 2 failed), read without consolidated metadata."""
-    return np.asarray(zarr.open_array(Path(path) / "status", mode="r")[...])
+    """The status array of a cube (0 pending, 1 converged, 2 failed), read without consolidated metadata.
+
+    Raises ValueError naming the cube if a status chunk is damaged (``foilsweep verify`` names which).
+    """
+    try:
+        return np.asarray(zarr.open_array(Path(path) / "status", mode="r")[...])
+    except (FileNotFoundError, KeyError):
+        raise
+    except Exception as exc:  # noqa: BLE001 - a damaged chunk raises anything from zstd to reshape
+        raise ValueError(
+            f"{path}: the status array is damaged ({type(exc).__name__}: {exc}); "
+            f"`foilsweep verify {path}` names the points, resuming the sweep recomputes them"
+        ) from exc
 
 
 def read_restart_state(path: str | Path, index: tuple[int, ...]) -> str | None:

@@ -6,6 +6,7 @@ import datetime as _dt
 import json
 import operator
 import os
+import shutil
 import sys
 import time
 from collections.abc import Iterator
@@ -14,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from ._errors import CubeDamagedError, CubeLockedError, SweepError, TooLargeError
 from .config import (
     Grid,
     Point,
@@ -37,18 +39,26 @@ from .cube import (
     update_attrs,
     write_template,
 )
+from .lock import CubeLock
 from .points import PointFunction, decode_state, run_link, run_single, simulate_point, warm_up
+from .size import check_fits
+from .verify import reset_points, verify_cube
 from .progress import Progress, format_duration
 
-__all__ = ["FailedPointsError", "SweepError", "default_out", "plan_sweep", "run_sweep"]
+__all__ = [
+    "CubeDamagedError",
+    "CubeLockedError",
+    "FailedPointsError",
+    "SweepError",
+    "TooLargeError",
+    "default_out",
+    "plan_sweep",
+    "run_sweep",
+]
 
 #: Seconds per time step at n = 64 measured on the prototype (DESIGN.md): about 3/4 of it scales with n
 #: (residual evaluations), 1/4 with n^2 (rank-one inverse-Jacobian updates).
 SECONDS_PER_STEP_N64 = 45e-6
-
-
-class SweepError(RuntimeError):
-    """A sweep that cannot start or go on (a refused cube, a bad argument); the message says why."""
 
 
 class FailedPointsError(SweepError):
@@ -162,7 +172,17 @@ def plan_sweep(
         "basis": basis,
         "protocol_periods": config["periods"],
         "window": config["window"],
+        "fits": _fits(out, config, grid, pending, workers),
     }
+
+
+def _fits(out: Path, config: dict, grid: Grid, pending: int, workers: int) -> str:
+    """"" if the pending points fit the disk and memory, else the refusal's text (run_sweep raises it)."""
+    try:
+        check_fits(out, config, grid, pending, workers)
+    except TooLargeError as exc:
+        return str(exc)
+    return ""
 
 
 def describe_plan(plan: dict) -> str:
@@ -211,10 +231,24 @@ def _chain_todo(chain: list[Point], status: np.ndarray | None, out: Path | None 
 
 
 def _points_to_simulate(grid: Grid, status: np.ndarray | None, out: Path | None = None) -> int:
+    if grid.single:  # counted, not iterated: a million-point plan stays metadata work
+        return grid.size if status is None else int(np.count_nonzero(status == PENDING))
     return sum(len(_chain_todo(chain, status, out)[0]) for chain in grid.chains)
 
 
+def _chains_to_run(grid: Grid, status: np.ndarray | None):
+    """The chains that may have something to do: for a plain grid only the pending points' chains."""
+    if grid.single and status is not None:
+        for flat in np.flatnonzero(status.ravel() == PENDING):
+            yield grid.chains[int(flat)]
+    else:
+        yield from grid.chains
+
+
 def _prepare(out: Path, config: dict, grid: Grid, overwrite: bool) -> str:
+    # Under the lock no one else writes a template of this cube: any left is from a killed run.
+    for stale in out.parent.glob(f".{out.name}.template-*") if out.parent.is_dir() else ():
+        shutil.rmtree(stale, ignore_errors=True)
     if out.exists() and not out.is_dir():
         raise SweepError(f"--out {out} exists and is not a directory")
     if out.exists() and not is_cube(out) and any(out.iterdir()):
@@ -231,7 +265,9 @@ def _prepare(out: Path, config: dict, grid: Grid, overwrite: bool) -> str:
                 f"{out} was made from a different config (differs in: {', '.join(diff)}); "
                 "use --overwrite to replace it, or --out for a new cube"
             )
-        shape = read_status(out).shape
+        import zarr
+
+        shape = tuple(zarr.open_array(str(out / "status"), mode="r").shape)  # metadata: works if damaged
         if shape != grid.shape:
             raise SweepError(f"{out} has shape {shape}, the config's grid {grid.shape}; use --overwrite")
         return "resume"
@@ -266,7 +302,7 @@ def _failed_record(point: Point, message: str) -> dict:
 
 
 def _run_synchronous(pf: PointFunction, grid: Grid, config: dict, status, writer) -> Iterator[dict]:
-    for chain in grid.chains:
+    for chain in _chains_to_run(grid, status):
         todo, pending, carried = _chain_todo(chain, status, writer.path)
         for point in todo:
             target = writer if point.index in pending else None
@@ -279,11 +315,26 @@ def _run_synchronous(pf: PointFunction, grid: Grid, config: dict, status, writer
 
 
 def _run_distributed(client, pf: PointFunction, grid: Grid, config: dict, status, writer) -> Iterator[dict]:
-    """Submit every chain; each worker writes its own points (chunk-aligned, never shared)."""
+    """Submit the chains, a bounded number of points at a time (memory must not grow with the grid); each
+    worker writes its own points (chunk-aligned, never shared)."""
     from dask.distributed import as_completed
 
     futures = {}
-    for chain in grid.chains:
+    done = as_completed()
+    limit = max(256, 8 * len(client.scheduler_info().get("workers", {}) or [1]))
+
+    def drain(until: int):
+        while len(futures) > until:
+            future = next(done)
+            point = futures.pop(future)
+            try:
+                result = future.result()
+            except Exception as exc:  # noqa: BLE001 - e.g. a worker that died under the point
+                result = writer.write_record(_failed_record(point, f"{type(exc).__name__}: {exc}"))
+            future.release()
+            yield result
+
+    for chain in _chains_to_run(grid, status):
         todo, pending, carried = _chain_todo(chain, status, writer.path)
         for point in todo:
             target = writer if point.index in pending else None
@@ -295,16 +346,11 @@ def _run_distributed(client, pf: PointFunction, grid: Grid, config: dict, status
                 carried = client.submit(operator.itemgetter(1), link, pure=False)
             if target is not None:
                 futures[record] = point
+                done.add(record)
             else:
                 record.release()
-    for future in as_completed(list(futures)):
-        point = futures.pop(future)
-        try:
-            result = future.result()
-        except Exception as exc:  # noqa: BLE001 - e.g. a worker that died under the point
-            result = writer.write_record(_failed_record(point, f"{type(exc).__name__}: {exc}"))
-        future.release()
-        yield result
+        yield from drain(limit)
+    yield from drain(0)
 
 
 def run_sweep(
@@ -352,7 +398,11 @@ def run_sweep(
     ConfigError
         If the config is invalid (nothing is written).
     SweepError
-        If ``out`` holds a cube of a different config (and not ``overwrite``), or cannot be used.
+        If ``out`` holds a cube of a different config (and not ``overwrite``), or cannot be used; in
+        particular :class:`CubeLockedError` if another run holds the cube's lock (see
+        :mod:`foilsweep.sweep.lock`), :class:`TooLargeError` if the cube or the run would not fit the disk
+        or memory (checked before any work), :class:`CubeDamagedError` if a resumed cube's coordinates or
+        metadata are damaged (damaged points are recomputed, not raised).
     FailedPointsError
         With ``strict=True``, if points failed (the cube is complete and consolidated all the same).
     """
@@ -361,8 +411,34 @@ def run_sweep(
     if workers is not None and (not isinstance(workers, int) or isinstance(workers, bool) or workers < 1):
         raise SweepError(f"workers must be a positive integer, got {workers!r}")
     out = Path(out) if out is not None else default_out(config)
+    with CubeLock(out) as lock:
+        if lock.taken_over and progress:
+            print(f"foilsweep: took over the lock of a run that is gone ({lock.taken_over.get('pid')} on "
+                  f"{lock.taken_over.get('host')}, {lock.taken_over.get('started')})", file=sys.stderr)  # fmt: skip
+        return _run_locked(config, grid, out, workers, scheduler, overwrite, strict, progress, retry_failed,
+                           client, point_function)  # fmt: skip
+
+
+def _repair(out: Path, progress: bool) -> int:
+    """Verify a cube being resumed; reset its damaged points to pending. Returns how many were reset."""
+    report = verify_cube(out)
+    if report.unrepairable:
+        raise CubeDamagedError(report.describe(limit=10))
+    if report.points and progress:
+        print(report.describe(limit=10).replace("resume (foilsweep sweep CONFIG --out CUBE) recomputes",
+                                                "recomputing"), file=sys.stderr)  # fmt: skip
+    return reset_points(out, report.points)
+
+
+def _run_locked(config, grid, out, workers, scheduler, overwrite, strict, progress, retry_failed, client,
+                point_function) -> Path:  # fmt: skip
+    if not out.exists() or overwrite:
+        check_fits(out, config, grid, grid.size, workers or os.cpu_count() or 1)
     mode = _prepare(out, config, grid, overwrite)
+    repaired = _repair(out, progress) if mode == "resume" else 0
     status = read_status(out)
+    if mode == "resume":
+        check_fits(out, config, grid, int(np.count_nonzero(status == PENDING)), workers or os.cpu_count() or 1)
     if retry_failed:
         status = np.where(status == FAILED, PENDING, status).astype(status.dtype)
     finished = int(np.count_nonzero(status != PENDING))
@@ -407,7 +483,8 @@ def run_sweep(
         history = read_attrs(out).get("history", "")
         update_attrs(
             out,
-            history=f"{history}\n{now} resumed by foilsweep {__version__} ({grid.size - finished} points)",
+            history=f"{history}\n{now} resumed by foilsweep {__version__} ({grid.size - finished} points"
+            + (f", {repaired} of them damaged and recomputed)" if repaired else ")"),
         )
     consolidate(out)
     status = read_status(out)

@@ -1,0 +1,47 @@
+"""What this machine can hold: available memory and free disk, for refusing work that would not fit."""
+
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+
+__all__ = ["available_memory", "free_disk", "format_bytes"]
+
+
+def available_memory() -> int | None:
+    """Bytes of memory available to a new process (MemAvailable, else free pages), or None if unknown."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def free_disk(path: str | os.PathLike) -> tuple[int, int | None, int]:
+    """``(free bytes, free inodes or None, block size)`` of the file system that holds (or would hold)
+    ``path``: its nearest existing ancestor."""
+    p = Path(path).absolute()
+    while not p.exists():
+        p = p.parent
+    free = shutil.disk_usage(p).free
+    try:
+        st = os.statvfs(p)
+    except (OSError, AttributeError):
+        return free, None, 4096
+    inodes = st.f_favail if st.f_files > 0 else None  # some file systems report no inode limit as 0
+    return free, inodes, max(512, st.f_frsize or st.f_bsize or 4096)
+
+
+def format_bytes(n: float) -> str:
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if abs(n) < 1024 or unit == "PiB":
+            return f"{n:.3g} {unit}" if unit != "B" else f"{int(n)} B"
+        n /= 1024
+    return f"{n:.3g} PiB"
