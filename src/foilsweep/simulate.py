@@ -14,6 +14,8 @@ from threadpoolctl import threadpool_limits
 from . import __version__
 from .errors import ConvergenceError
 from .kernel import _stepper as stepper
+from .numerics import MIN_N, numerics_problems, trajectory_bytes
+from .resources import available_memory, format_bytes
 from .settle import SettleMonitor, check_settle, settle_attrs
 
 ArrayLike = np.ndarray | Callable[[np.ndarray], np.ndarray] | None
@@ -81,8 +83,22 @@ def _check_int(name: str, value, minimum: int) -> int:
 def _on_nodes(name: str, value: ArrayLike, s: np.ndarray) -> np.ndarray:
     if value is None:
         return np.zeros_like(s)
-    arr = value(s.copy()) if callable(value) else value
-    arr = np.asarray(arr, dtype=float)
+    if callable(value):
+        try:
+            arr = value(s.copy())
+        except Exception as exc:  # noqa: BLE001 - the user's function: say whose error it is
+            raise ValueError(f"{name}: the callable raised {type(exc).__name__}: {exc}") from exc
+    else:
+        arr = value
+    if isinstance(arr, (str, bytes)):
+        raise ValueError(f"{name} must be a callable of s or numbers on the {s.size} nodes, got {arr!r}")
+    try:
+        arr = np.asarray(arr, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(
+            f"{name} must be a callable of s or numbers on the {s.size} nodes, got {type(arr).__name__} "
+            f"({exc})"
+        ) from None
     if arr.ndim == 0:
         arr = np.full_like(s, float(arr))
     if arr.shape != s.shape:
@@ -196,7 +212,7 @@ def simulate(
     base = "fixed" if base is None else base
     if base not in ("fixed", "free"):
         raise ValueError(f"base must be 'fixed' or 'free', got {base!r}")
-    n = _check_int("n", DEFAULT_N if n is None else n, 8)
+    n = _check_int("n", DEFAULT_N if n is None else n, MIN_N)
     steps_per_period = _check_int(
         "steps_per_period", DEFAULT_STEPS_PER_PERIOD if steps_per_period is None else steps_per_period, 1
     )
@@ -208,6 +224,9 @@ def simulate(
         )
     save_every = default_save_every(steps_per_period) if save_every is None else save_every
     save_every = _check_int("save_every", save_every, 1)
+    for key, message in numerics_problems(steps_per_period=steps_per_period, save_every=save_every,
+                                          nsteps=nsteps):  # fmt: skip
+        raise ValueError(f"{key} {message}")
     friction_eps = _check_number(
         "friction_eps", DEFAULT_FRICTION_EPS if friction_eps is None else friction_eps
     )
@@ -224,6 +243,9 @@ def simulate(
                 f"settle needs a restart at a whole period; the restart ends at t={prev['t']:.6g}"
             )
     free = base == "free"
+    k_first = 0 if prev is None else prev["k"]
+    saved = (k_first + nsteps) // save_every - k_first // save_every + (prev is None)
+    _check_memory(n, saved, free, periods, steps_per_period, save_every)
     dt = 1.0 / steps_per_period
     eps = friction_eps * (2.0 * math.pi * A if A > 0 else 1.0)
     s = np.linspace(0.0, 1.0, n + 1)
@@ -331,6 +353,19 @@ def simulate(
                     k_start + nsteps, t_end, prev)  # fmt: skip
 
 
+def _check_memory(n, saved, free, periods, steps_per_period, save_every) -> None:
+    """Refuse a trajectory that would not fit memory before allocating it (numpy would raise a bare
+    MemoryError, or the machine would swap)."""
+    need = trajectory_bytes(n, saved, free)
+    have = available_memory()
+    if have is not None and need > have:
+        raise ValueError(
+            f"the trajectory would need about {format_bytes(need)} of memory but {format_bytes(have)} is "
+            f"available: n={n}, periods={periods:g}, steps_per_period={steps_per_period}, "
+            f"save_every={save_every} ({saved} saved steps); a smaller n or periods, or a larger save_every"
+        )
+
+
 def _body_state(fields: np.ndarray, free: bool) -> np.ndarray:
     """The state vector the settling criterion compares: y, y_t (and, free, x - x(0), x_t) on every node.
     ``fields`` rows are x, y, x_t, y_t (the first four of the saved fields)."""
@@ -376,21 +411,98 @@ def _initial_snapshot(hist_pos, hist_vel, kappa0, B):
     return f, sc
 
 
+_RESTART_FIELDS = (
+    "restart_position",
+    "restart_velocity",
+    "restart_unknowns",
+    "restart_inverse_jacobian",
+    "restart_levels",
+    "restart_accumulators",
+)
+
+
 def _restart_state(ds: xr.Dataset) -> dict:
+    """The solver state of ``restart``, every field and attribute checked against the others before any
+    of it reaches the compiled kernel (which trusts shapes: a wrong one writes past its arrays)."""
     if not isinstance(ds, xr.Dataset) or "restart_position" not in ds:
         raise ValueError(
             "restart must be a Dataset returned by foilsweep.simulate (it has no restart_* state)"
         )
+    missing = [f for f in _RESTART_FIELDS if f not in ds]
+    if missing:
+        raise ValueError(f"restart is missing {', '.join(missing)}; pass a Dataset returned by simulate")
+    if any("t" in ds[f].dims for f in _RESTART_FIELDS):
+        raise ValueError(
+            "restart has a 't' dimension on its restart_* state: it looks like trajectories joined with "
+            "xr.concat (their states stacked, their attributes the first's). Pass the Dataset the last "
+            "simulate() call returned (restart=b, not xr.concat([a, b], 't'))"
+        )
+    attrs = dict(ds.attrs)
+    for key in ("A", "B", "mu_t", "mu_f", "base", "n", "steps_per_period", "restart_step", "restart_t"):
+        if key not in attrs:
+            raise ValueError(f"restart.attrs[{key!r}] is missing; pass a Dataset returned by simulate")
+    for key in ("n", "steps_per_period", "restart_step"):
+        value = attrs[key]
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Integral,)):
+            raise ValueError(f"restart.attrs[{key!r}] must be an integer, got {value!r}")
+    if attrs["base"] not in ("fixed", "free"):
+        raise ValueError(f"restart.attrs['base'] must be 'fixed' or 'free', got {attrs['base']!r}")
+    n, spp, k = int(attrs["n"]), int(attrs["steps_per_period"]), int(attrs["restart_step"])
+    if n < MIN_N or spp < 1 or k < 0:
+        raise ValueError(
+            f"restart.attrs: n ({n}) must be >= {MIN_N}, steps_per_period ({spp}) >= 1, restart_step ({k}) >= 0"
+        )
+    for key in ("A", "B", "mu_t", "mu_f", "restart_t"):
+        _check_number(f"restart.attrs[{key!r}]", attrs[key], positive=key == "B")
+    t = float(attrs["restart_t"])
+    origin = attrs.get("t_origin", 0.0)
+    if not math.isclose(t, float(origin) + k / spp, rel_tol=1e-9, abs_tol=1e-9):
+        raise ValueError(
+            f"restart.attrs: restart_t ({t!r}) is not restart_step / steps_per_period ({k} / {spp}); "
+            "the attributes were edited or belong to another run"
+        )
+    if "t" in ds.coords and ds.sizes.get("t", 0) and float(ds["t"].values[-1]) > t + 1e-9:
+        raise ValueError(
+            f"restart's saved times go past its restart state (t = {float(ds['t'].values[-1]):g} > "
+            f"restart_t = {t:g}): it looks like trajectories joined with xr.concat. Pass the Dataset the "
+            "last simulate() call returned"
+        )
+    m = n + 1 if attrs["base"] == "free" else n
+    expected = {
+        "restart_position": (2, 2, n + 1),
+        "restart_velocity": (2, 2, n + 1),
+        "restart_unknowns": (3, m),
+        "restart_inverse_jacobian": (m, m),
+        "restart_levels": (2,),
+        "restart_accumulators": (stepper.N_ACC,),
+    }
+    arrays = {}
+    for name, shape in expected.items():
+        values = ds[name].values
+        if values.shape != shape:
+            raise ValueError(
+                f"restart.{name} has shape {values.shape}, but n = {n} and base = {attrs['base']!r} in its "
+                f"attributes need {shape}; the state and attributes do not belong together"
+            )
+        kind = "i" if name == "restart_levels" else "f"
+        if values.dtype.kind not in ("iu" if kind == "i" else "fiu"):
+            raise ValueError(f"restart.{name} must hold {'integers' if kind == 'i' else 'numbers'}, got {values.dtype}")
+        if kind == "f" and not np.all(np.isfinite(values)):
+            raise ValueError(f"restart.{name} holds non-finite values")
+        arrays[name] = np.array(values, dtype=np.int64 if kind == "i" else float)
+    levels = arrays["restart_levels"]
+    if not (1 <= levels[0] <= 2 and 1 <= levels[1] <= 3):
+        raise ValueError(f"restart.restart_levels must be within [1, 2] and [1, 3], got {levels.tolist()}")
     return {
-        "attrs": dict(ds.attrs),
-        "pos": np.array(ds["restart_position"].values, dtype=float),
-        "vel": np.array(ds["restart_velocity"].values, dtype=float),
-        "z": np.array(ds["restart_unknowns"].values, dtype=float),
-        "H": np.array(ds["restart_inverse_jacobian"].values, dtype=float),
-        "nhist": np.array(ds["restart_levels"].values, dtype=np.int64),
-        "acc": np.array(ds["restart_accumulators"].values, dtype=float),
-        "k": int(ds.attrs["restart_step"]),
-        "t": float(ds.attrs["restart_t"]),
+        "attrs": attrs,
+        "pos": arrays["restart_position"],
+        "vel": arrays["restart_velocity"],
+        "z": arrays["restart_unknowns"],
+        "H": arrays["restart_inverse_jacobian"],
+        "nhist": levels,
+        "acc": arrays["restart_accumulators"],
+        "k": k,
+        "t": t,
     }
 
 
