@@ -511,7 +511,11 @@ def describe_cube(path: str | Path) -> str:
         lines.append(f"  dim {d}: {len(values)} ({span})")
     if ds.attrs.get("mu_f_same"):
         lines.append("  mu_f = mu_t (coordinate along mu_t)")
-    status = np.asarray(ds["status"].values)
+    try:
+        status = np.asarray(ds["status"].values)
+    except Exception as exc:  # noqa: BLE001 - a damaged chunk: say so, the rest still describes the cube
+        lines.append(f"  status: DAMAGED ({type(exc).__name__}: {exc}); `foilsweep verify {path}` names the points")
+        status = np.zeros((0,), dtype="int8")
     counts = {
         name: int(np.count_nonzero(status == code)) for code, name in enumerate(STATUS_MEANINGS.split())
     }
@@ -522,6 +526,8 @@ def describe_cube(path: str | Path) -> str:
         lines.append(f"    failed at {where}: {ds['message'].values[tuple(idx)]}")
     if len(failed) > 5:
         lines.append(f"    ... and {len(failed) - 5} more failed points (see the variable `message`)")
+    checks = "crc32c checksums" if ds.attrs.get("integrity") == INTEGRITY else "no checksums (older cube)"
+    lines.append(f"  integrity: {checks}; `foilsweep verify` (or show --verify) reads every chunk")
     others = [v for v in ds.data_vars if v not in ("status", "message")]
     lines.append("  variables: " + ", ".join(others))
     for key in ("source", "base", "initial", "protocol", "numerics"):
