@@ -50,7 +50,17 @@ def write_config(tmp_path: Path, config=None, name="sweep.yaml") -> Path:
 
 
 def sweep_args(config: Path, out: Path, *extra) -> list[str]:
-    return ["sweep", str(config), "--out", str(out), "--scheduler", "synchronous", "--no-progress", *HOOK, *extra]
+    return [
+        "sweep",
+        str(config),
+        "--out",
+        str(out),
+        "--scheduler",
+        "synchronous",
+        "--no-progress",
+        *HOOK,
+        *extra,
+    ]
 
 
 def cli(*args, env=None, **kw) -> subprocess.Popen:
@@ -125,7 +135,12 @@ def test_a_record_of_a_live_process_is_believed_even_when_flock_is_free(tmp_path
 
     out = tmp_path / "c.zarr"
     ppid = os.getppid()
-    record = {"pid": ppid, "host": socket.gethostname(), "boot_id": _boot_id(), "start_time": _start_time(ppid)}
+    record = {
+        "pid": ppid,
+        "host": socket.gethostname(),
+        "boot_id": _boot_id(),
+        "start_time": _start_time(ppid),
+    }
     lock_path(out).write_text(json.dumps(record))
     with pytest.raises(CubeLockedError, match=f"pid {ppid}"):
         CubeLock(out).acquire()
@@ -184,10 +199,18 @@ def _edited(ds, *, attrs=None, drop_attr=None, field=None, value=None):
         (dict(drop_attr="restart_t"), "restart.attrs['restart_t'] is missing"),
         (dict(drop_attr="base"), "restart.attrs['base'] is missing"),
         (dict(attrs={"B": float("nan")}), "B"),
-        (dict(field="restart_inverse_jacobian", value=lambda v: v * np.nan), "restart_inverse_jacobian holds non"),
+        (
+            dict(field="restart_inverse_jacobian", value=lambda v: v * np.nan),
+            "restart_inverse_jacobian holds non",
+        ),
         (dict(field="restart_levels", value=lambda v: v * 0 + 7), "restart_levels must be within"),
         (dict(field="restart_levels", value=lambda v: v.astype(float)), "restart_levels must hold integers"),
-        (dict(field="restart_position", value=lambda v: (("history", "component", "s5"), v.values[..., :5])), "restart_position has shape"),
+        (
+            dict(
+                field="restart_position", value=lambda v: (("history", "component", "s5"), v.values[..., :5])
+            ),
+            "restart_position has shape",
+        ),
         (dict(field="restart_accumulators", value=lambda v: v.astype(str)), "restart_accumulators must hold"),
     ],
 )
@@ -279,7 +302,9 @@ def test_show_says_damaged_instead_of_converged(tmp_path, capsys):
 def test_an_old_cube_without_checksums_still_opens_and_resumes(tmp_path, monkeypatch):
     from foilsweep.sweep import cube
 
-    monkeypatch.setattr(cube, "checksum_codecs", lambda compress: [zarr.codecs.ZstdCodec()] if compress else [])
+    monkeypatch.setattr(
+        cube, "checksum_codecs", lambda compress: [zarr.codecs.ZstdCodec()] if compress else []
+    )
     monkeypatch.setattr(cube, "INTEGRITY", "none")
     path, out = finished_cube(tmp_path)
     monkeypatch.undo()
@@ -338,7 +363,9 @@ def test_a_million_point_grid_plans_and_writes_its_template_in_seconds(tmp_path)
         [sys.executable, "-c", script], env={**os.environ, "PYTHONPATH": SRC}, capture_output=True, text=True
     )
     assert done.returncode == 0, done.stderr
-    numbers = dict(line.split() for line in done.stdout.splitlines() if line.split()[0] in ("seconds", "megabytes"))
+    numbers = dict(
+        line.split() for line in done.stdout.splitlines() if line.split()[0] in ("seconds", "megabytes")
+    )
     assert "1000000 points" in done.stdout
     assert float(numbers["seconds"]) < 10 and float(numbers["megabytes"]) < 1024
     assert open_cube(tmp_path / "big.zarr").status.shape == (100, 100, 100)
@@ -357,7 +384,9 @@ def test_oversize_grids_are_refused_before_work_with_the_numbers(tmp_path, monke
     assert main(sweep_args(path, out)) == EXIT_BAD_INPUT
     assert "free inodes" in capsys.readouterr().err
     monkeypatch.undo()
-    huge = write_config(tmp_path, {**CONFIG, "numerics": {"n": 100000, "steps_per_period": 20}}, name="h.yaml")
+    huge = write_config(
+        tmp_path, {**CONFIG, "numerics": {"n": 100000, "steps_per_period": 20}}, name="h.yaml"
+    )
     assert main(sweep_args(huge, out)) == EXIT_BAD_INPUT
     assert "of memory" in capsys.readouterr().err and not out.exists()
     assert main(["sweep", str(huge), "--out", str(out), "--dry-run", "--no-measure"]) == EXIT_BAD_INPUT
@@ -403,7 +432,10 @@ def test_kappa0_errors_name_kappa0():
 
 
 def test_unsorted_axes_are_stored_sorted_so_slices_select(tmp_path):
-    config = {**CONFIG, "grid": {"A": [0.3, 0.1, 0.2], "B": {"start": 2.0, "stop": 0.5, "num": 2}, "mu_t": [1.0]}}
+    config = {
+        **CONFIG,
+        "grid": {"A": [0.3, 0.1, 0.2], "B": {"start": 2.0, "stop": 0.5, "num": 2}, "mu_t": [1.0]},
+    }
     _, out = finished_cube(tmp_path, config)
     ds = open_cube(out)
     assert ds.A.values.tolist() == [0.1, 0.2, 0.3] and ds.B.values.tolist() == [0.5, 2.0]

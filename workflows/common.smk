@@ -11,7 +11,13 @@ sys.path.insert(0, str(Path(workflow.basedir) / "workflows" / "lib"))
 import paths  # noqa: E402
 import profiles  # noqa: E402
 
-validate(config, schema="schemas/config.schema.yaml", set_default=True)
+try:
+    validate(config, schema="schemas/config.schema.yaml", set_default=True)
+except Exception as _exc:  # snakemake appends the whole schema (~450 lines) to the one line that matters
+    _context = _exc.__context__
+    _where = ".".join(map(str, getattr(_context, "absolute_path", ()))) or "config"
+    _what = getattr(_context, "message", None) or str(_exc).split("\n\n")[0].replace("\n", " ")
+    raise ValueError(f"invalid workflow config: {_where}: {_what}") from None
 paths.set_results(config["results"])
 
 PYTHON = sys.executable

@@ -1,4 +1,4 @@
-"""The one contract for the numerics shared by ``simulate`` and the sweep config validator (n, save_every, ...)."""
+"""One contract for the numerics that simulate and the sweep config validator share (n, save_every, ...)."""
 
 from __future__ import annotations
 

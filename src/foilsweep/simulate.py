@@ -450,7 +450,8 @@ def _restart_state(ds: xr.Dataset) -> dict:
     n, spp, k = int(attrs["n"]), int(attrs["steps_per_period"]), int(attrs["restart_step"])
     if n < MIN_N or spp < 1 or k < 0:
         raise ValueError(
-            f"restart.attrs: n ({n}) must be >= {MIN_N}, steps_per_period ({spp}) >= 1, restart_step ({k}) >= 0"
+            f"restart.attrs: n ({n}) must be >= {MIN_N}, steps_per_period ({spp}) >= 1, "
+            f"restart_step ({k}) >= 0"
         )
     for key in ("A", "B", "mu_t", "mu_f", "restart_t"):
         _check_number(f"restart.attrs[{key!r}]", attrs[key], positive=key == "B")
@@ -486,7 +487,9 @@ def _restart_state(ds: xr.Dataset) -> dict:
             )
         kind = "i" if name == "restart_levels" else "f"
         if values.dtype.kind not in ("iu" if kind == "i" else "fiu"):
-            raise ValueError(f"restart.{name} must hold {'integers' if kind == 'i' else 'numbers'}, got {values.dtype}")
+            raise ValueError(
+                f"restart.{name} must hold {'integers' if kind == 'i' else 'numbers'}, got {values.dtype}"
+            )
         if kind == "f" and not np.all(np.isfinite(values)):
             raise ValueError(f"restart.{name} holds non-finite values")
         arrays[name] = np.array(values, dtype=np.int64 if kind == "i" else float)

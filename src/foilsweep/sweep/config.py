@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import copy
 import difflib
-from collections.abc import Iterator, Sequence
 import hashlib
 import importlib
 import inspect
 import json
 import math
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from functools import cache
 from importlib import resources
@@ -363,7 +363,9 @@ class Grid:
 
     @property
     def points(self) -> Sequence[Point]:
-        return _Points(self.chains) if isinstance(self.chains, Chains) else [p for c in self.chains for p in c]
+        return (
+            _Points(self.chains) if isinstance(self.chains, Chains) else [p for c in self.chains for p in c]
+        )
 
 
 def axis_values(spec: Any) -> np.ndarray:
@@ -647,7 +649,9 @@ def _resolve_numerics(given: dict, source: str | None) -> dict:
     if problems:
         raise ConfigError(problems, source=source)
     numerics.setdefault("save_every", default_save_every(numerics["steps_per_period"]))
-    bad = numerics_problems(**{k: numerics[k] for k in ("n", "steps_per_period", "save_every")}, prefix="numerics.")
+    bad = numerics_problems(
+        **{k: numerics[k] for k in ("n", "steps_per_period", "save_every")}, prefix="numerics."
+    )
     if bad:
         raise ConfigError([f"numerics.{key}: {message}" for key, message in bad], source=source)
     return numerics

@@ -390,9 +390,7 @@ class CubeWriter:
                 # third of the write's cost otherwise); a region write leaves that metadata as it is.
                 # write_empty_chunks: a finished point has every chunk on disk (even all-NaN), so a missing
                 # chunk is damage that verify can name (cube.INTEGRITY).
-                data.to_zarr(
-                    self.path, region=region, mode="r+", consolidated=None, write_empty_chunks=True
-                )
+                data.to_zarr(self.path, region=region, mode="r+", consolidated=None, write_empty_chunks=True)
             # The commit mark: one byte into the point's own status chunk, straight through zarr (an xarray
             # region write of it costs ten times more and says nothing more).
             zarr.open_group(str(self.path), mode="r+")["status"][tuple(index)] = np.int8(status)
@@ -514,7 +512,9 @@ def describe_cube(path: str | Path) -> str:
     try:
         status = np.asarray(ds["status"].values)
     except Exception as exc:  # noqa: BLE001 - a damaged chunk: say so, the rest still describes the cube
-        lines.append(f"  status: DAMAGED ({type(exc).__name__}: {exc}); `foilsweep verify {path}` names the points")
+        lines.append(
+            f"  status: DAMAGED ({type(exc).__name__}: {exc}); `foilsweep verify {path}` names the points"
+        )
         status = np.zeros((0,), dtype="int8")
     counts = {
         name: int(np.count_nonzero(status == code)) for code, name in enumerate(STATUS_MEANINGS.split())

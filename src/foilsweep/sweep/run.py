@@ -41,9 +41,9 @@ from .cube import (
 )
 from .lock import CubeLock
 from .points import PointFunction, decode_state, run_link, run_single, simulate_point, warm_up
+from .progress import Progress, format_duration
 from .size import check_fits
 from .verify import reset_points, verify_cube
-from .progress import Progress, format_duration
 
 __all__ = [
     "CubeDamagedError",
@@ -177,7 +177,7 @@ def plan_sweep(
 
 
 def _fits(out: Path, config: dict, grid: Grid, pending: int, workers: int) -> str:
-    """"" if the pending points fit the disk and memory, else the refusal's text (run_sweep raises it)."""
+    """ "" if the pending points fit the disk and memory, else the refusal's text (run_sweep raises it)."""
     try:
         check_fits(out, config, grid, pending, workers)
     except TooLargeError as exc:
@@ -413,8 +413,12 @@ def run_sweep(
     out = Path(out) if out is not None else default_out(config)
     with CubeLock(out) as lock:
         if lock.taken_over and progress:
-            print(f"foilsweep: took over the lock of a run that is gone ({lock.taken_over.get('pid')} on "
-                  f"{lock.taken_over.get('host')}, {lock.taken_over.get('started')})", file=sys.stderr)  # fmt: skip
+            gone = lock.taken_over
+            print(
+                f"foilsweep: took over the lock of a run that is gone (pid {gone.get('pid')} on "
+                f"{gone.get('host')}, since {gone.get('started')})",
+                file=sys.stderr,
+            )
         return _run_locked(config, grid, out, workers, scheduler, overwrite, strict, progress, retry_failed,
                            client, point_function)  # fmt: skip
 
@@ -438,7 +442,9 @@ def _run_locked(config, grid, out, workers, scheduler, overwrite, strict, progre
     repaired = _repair(out, progress) if mode == "resume" else 0
     status = read_status(out)
     if mode == "resume":
-        check_fits(out, config, grid, int(np.count_nonzero(status == PENDING)), workers or os.cpu_count() or 1)
+        check_fits(
+            out, config, grid, int(np.count_nonzero(status == PENDING)), workers or os.cpu_count() or 1
+        )
     if retry_failed:
         status = np.where(status == FAILED, PENDING, status).astype(status.dtype)
     finished = int(np.count_nonzero(status != PENDING))
