@@ -448,3 +448,22 @@ def test_a_duplicate_yaml_key_is_refused(tmp_path):
     path.write_text(yaml.safe_dump(CONFIG) + "periods: 8\n")
     with pytest.raises(ConfigError, match=r"duplicate key 'periods' \(first given on line \d+\)"):
         load_config(path)
+
+
+def test_an_old_cube_with_unsorted_axes_resumes_into_the_right_places(tmp_path, monkeypatch):
+    from foilsweep.sweep import config as config_module
+    from foilsweep.sweep.standin import expected_amplitude
+
+    config = {**CONFIG, "grid": {"A": [0.2, 0.1], "B": [2.0, 0.5], "mu_t": [1.0]}}
+    monkeypatch.setattr(config_module, "axis_values", config_module._axis_values)  # as before sorting
+    path, out = finished_cube(tmp_path, config)
+    monkeypatch.undo()
+    assert open_cube(out).A.values.tolist() == [0.2, 0.1]
+    zarr.open_array(str(out / "status"), mode="r+")[0, 1, 0] = 0  # A = 0.2, B = 0.5 pending again
+    zarr.open_array(str(out / "amplitude"), mode="r+")[0, 1, 0] = -1.0
+    assert main(sweep_args(path, out)) == 0
+    ds = open_cube(out)
+    for a in (0.1, 0.2):
+        for b in (0.5, 2.0):
+            value = float(ds.amplitude.sel(A=a, B=b, mu_t=1.0))
+            assert value == pytest.approx(expected_amplitude(a, b, 1.0, 1.0))

@@ -411,6 +411,18 @@ def expand_grid(config: dict) -> Grid:
     return out
 
 
+def reorder_grid(grid: Grid, stored: dict[str, np.ndarray], continuation: dict | None) -> Grid:
+    """The grid with each axis in the order a cube stores it. A cube written before axes were sorted holds
+    them as the config listed them; its points must be written where its coordinates say."""
+    coords = dict(grid.coords)
+    for d, values in stored.items():
+        if d in coords and d != "branch" and sorted(values.tolist()) == coords[d].tolist():
+            coords[d] = np.asarray(values, dtype=float)
+    out = Grid(dims=grid.dims, coords=coords, mu_f_same=grid.mu_f_same)
+    out.chains = Chains(out, continuation)
+    return out
+
+
 # --------------------------------------------------------------------------------------------- internals
 
 
@@ -676,7 +688,9 @@ def _content(config: dict) -> dict:
     if isinstance(out.get("grid"), dict):
         # Compare what is simulated, not how it was written: [1, 2] and {start: 1, stop: 2, num: 2} agree.
         out["grid"] = {
-            k: v if v == "same" else [float(x) for x in axis_values(v)] for k, v in out["grid"].items()
+            # In the order written, as before axes were sorted: the fingerprints of existing cubes stand.
+            k: v if v == "same" else [float(x) for x in _axis_values(v)]
+            for k, v in out["grid"].items()
         }
     return out
 

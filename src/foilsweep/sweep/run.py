@@ -25,6 +25,7 @@ from .config import (
     expand_grid,
     load_config,
     normalize_config,
+    reorder_grid,
 )
 from .cube import (
     CONVERGED,
@@ -423,6 +424,13 @@ def run_sweep(
                            client, point_function)  # fmt: skip
 
 
+def _stored_coords(out: Path, grid: Grid) -> dict:
+    import zarr
+
+    group = zarr.open_group(str(out), mode="r", use_consolidated=False)
+    return {d: np.asarray(group[d][...]) for d in grid.dims if d != "branch" and d in group}
+
+
 def _repair(out: Path, progress: bool) -> int:
     """Verify a cube being resumed; reset its damaged points to pending. Returns how many were reset."""
     report = verify_cube(out)
@@ -439,6 +447,8 @@ def _run_locked(config, grid, out, workers, scheduler, overwrite, strict, progre
     if not out.exists() or overwrite:
         check_fits(out, config, grid, grid.size, workers or os.cpu_count() or 1)
     mode = _prepare(out, config, grid, overwrite)
+    if mode == "resume":
+        grid = reorder_grid(grid, _stored_coords(out, grid), config.get("continuation"))
     repaired = _repair(out, progress) if mode == "resume" else 0
     status = read_status(out)
     if mode == "resume":
