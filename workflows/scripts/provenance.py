@@ -29,6 +29,30 @@ def _job_wall(path: str) -> float:
     return float(record.get("s", "nan"))
 
 
+def snakemake_invocations(log_dir: Path) -> list[dict]:
+    """Start and end of every snakemake run in this working directory (`.snakemake/log/<start>.snakemake.log`,
+    the file's last change being the run's end): the elapsed time of a workflow run that was interrupted and
+    resumed is their sum. A run that printed nothing but its start (an --unlock) is left out."""
+    out = []
+    for path in sorted(log_dir.glob("*.snakemake.log")):
+        try:
+            start = dt.datetime.strptime(path.name.split(".snakemake.log")[0], "%Y-%m-%dT%H%M%S.%f")
+        except ValueError:
+            continue
+        start = start.replace(tzinfo=dt.timezone.utc)
+        end = dt.datetime.fromtimestamp(path.stat().st_mtime, tz=dt.timezone.utc)
+        if path.stat().st_size < 500:
+            continue
+        out.append(
+            {
+                "start": start.strftime("%Y-%m-%dT%H:%M:%SZ"),
+                "end": end.strftime("%Y-%m-%dT%H:%M:%SZ"),
+                "seconds": max(0.0, (end - start).total_seconds()),
+            }
+        )
+    return out
+
+
 def _count(values: np.ndarray, flag: int) -> int:
     return int(np.sum(values == flag))
 
@@ -88,6 +112,7 @@ def main(argv=None) -> int:
         name = Path(cube).name.removesuffix(".zarr")
         sweeps[name] = sweep_record(cube, config, bench.get(name))
     walls = [s["job_wall_seconds"] for s in sweeps.values() if math.isfinite(s["job_wall_seconds"])]
+    runs = snakemake_invocations(Path(".snakemake") / "log")
     core_seconds = sum(s["simulation_core_seconds"] for s in sweeps.values())
     out = {
         "profile": args.profile,
@@ -98,9 +123,12 @@ def main(argv=None) -> int:
         "cores": args.cores,
         "machine": f"{platform.machine()}, {platform.system()} {platform.release()}, "
         f"Python {platform.python_version()}",
-        "wall_seconds": sum(walls),
-        "wall_seconds_comment": "cube jobs' wall times summed (each cube job uses every core; figures, "
-        "fits and the report add about a minute)",
+        "wall_seconds": sum(r["seconds"] for r in runs) if runs else sum(walls),
+        "wall_seconds_comment": "elapsed time of the snakemake runs in this working directory summed (an "
+        "interrupted and resumed workflow is several runs; see snakemake_runs); without logs, the cube "
+        "jobs' last wall times summed",
+        "snakemake_runs": runs,
+        "cube_job_wall_seconds": sum(walls),
         "core_hours": core_seconds / 3600.0,
         "core_hours_comment": "the points' own wall times summed (one core each)",
         "points": sum(s["points"] for s in sweeps.values()),

@@ -22,7 +22,7 @@ from importlib import resources
 
 import numpy as np
 
-__all__ = ["PointCost", "cost_table", "estimate_points", "seconds_per_step"]
+__all__ = ["PointCost", "cost_table", "estimate_counts", "estimate_points", "seconds_per_step"]
 
 #: share of a step's work linear in n (residual evaluations); the rest is quadratic (rank-one updates)
 LINEAR_SHARE = 0.75
@@ -67,9 +67,22 @@ class PointCost(dict):
 
 def estimate_points(config: dict, parameters: list[dict]) -> PointCost:
     """Single-core seconds of simulating these points under ``config`` (see the module docstring)."""
+    counts: dict[tuple[float, float], int] = {}
+    for p in parameters:
+        key = (float(p["A"]), float(p["mu_t"]))
+        counts[key] = counts.get(key, 0) + 1
+    return estimate_counts(config, counts)
+
+
+def estimate_counts(config: dict, counts: dict[tuple[float, float], int]) -> PointCost:
+    """As :func:`estimate_points`, from the number of points of each (A, mu_t): the cost depends on nothing
+    else, so a grid of any size is priced from its axes."""
     num = config["numerics"]
     steps = config["periods"] * num["steps_per_period"]
-    cap = sum(seconds_per_step(config["base"], p["A"], p["mu_t"], num["n"]) * steps for p in parameters)
+    cap = sum(
+        seconds_per_step(config["base"], A, mu_t, num["n"]) * steps * count
+        for (A, mu_t), count in counts.items()
+    )
     table = cost_table()
     fraction = 1.0
     if config.get("settle") is not None:

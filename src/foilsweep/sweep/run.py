@@ -27,7 +27,7 @@ from .config import (
     normalize_config,
     reorder_grid,
 )
-from .cost import PointCost, estimate_points
+from .cost import PointCost, estimate_counts, estimate_points
 from .cube import (
     CONVERGED,
     FAILED,
@@ -89,8 +89,13 @@ def _as_config(config: dict | str | os.PathLike) -> dict:
 def estimate_seconds(config: dict, grid: Grid, points: list[Point] | None = None) -> PointCost:
     """Estimated single-core seconds of simulating ``points`` (default: every simulation of the grid) from
     the measured cost table (:mod:`foilsweep.sweep.cost`): ``cap`` and ``expected`` (with settle)."""
-    chosen = points if points is not None else grid.points
-    return estimate_points(config, [p.parameters for p in chosen])
+    if points is not None:
+        return estimate_points(config, [p.parameters for p in points])
+    # every simulation of the grid, from its axes: (A, mu_t) pairs times the points sharing each
+    A, mu_t = grid.coords["A"], grid.coords["mu_t"]
+    sims = _points_to_simulate(grid, None)
+    each = sims / max(1, len(A) * len(mu_t))
+    return estimate_counts(config, {(float(a), float(m)): each for a in A for m in mu_t})
 
 
 def measure_seconds_per_step(config: dict, grid: Grid) -> float:
@@ -461,9 +466,10 @@ def _run_locked(config, grid, out, workers, scheduler, overwrite, strict, progre
     if not out.exists() or overwrite:
         check_fits(out, config, grid, grid.size, workers or os.cpu_count() or 1)
     mode = _prepare(out, config, grid, overwrite)
+    # verify before reading the stored coordinates: a damaged coordinate is refused as damage (exit 3)
+    repaired = _repair(out, progress) if mode == "resume" else 0
     if mode == "resume":
         grid = reorder_grid(grid, _stored_coords(out, grid), config.get("continuation"))
-    repaired = _repair(out, progress) if mode == "resume" else 0
     status = read_status(out)
     if mode == "resume":
         check_fits(
