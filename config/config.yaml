@@ -22,7 +22,7 @@ fits:
 
 cost:
   print: true
-  scale: 1.5            # measured/estimated on the quick profile (A = 0.3 fixed base iterates more)
+  scale: 1.0            # the cost table (src/foilsweep/sweep/cost_table.json) is measured: no correction
 
 slurm:
   mem_mb_per_worker: 1000

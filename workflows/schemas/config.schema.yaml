@@ -96,7 +96,7 @@ properties:
     description: The cost estimate printed before every run (and by a dry run).
     type: object
     additionalProperties: false
-    default: {print: true, scale: 1.5}
+    default: {print: true, scale: 1.0}
     properties:
       print:
         description: Print each sweep's points and estimated core-seconds when the workflow is parsed.
