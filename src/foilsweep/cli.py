@@ -51,6 +51,13 @@ def _parser() -> argparse.ArgumentParser:
         metavar="KEY=VALUE",
         help="a dask_jobqueue.SLURMCluster option (queue=short, account=x, walltime=02:00:00)",
     )
+    sweep.add_argument(
+        "--slurm-start-timeout",
+        type=float,
+        default=600.0,
+        metavar="SECONDS",
+        help="with --slurm: give up and cancel the jobs when no worker has started by then (default 600)",
+    )
     sweep.add_argument("--overwrite", action="store_true", help="replace a cube made from another config")
     sweep.add_argument("--retry-failed", action="store_true", help="run the cube's failed points again")
     sweep.add_argument("--strict", action="store_true", help="exit with status 1 if any point failed")
@@ -101,17 +108,10 @@ def _slurm_options(pairs: list[str]) -> dict:
 
 
 def _run_on_slurm(args, run_options: dict) -> None:
-    from dask.distributed import Client
+    from foilsweep.sweep.slurm import run_on_slurm
 
-    from foilsweep.sweep import run_sweep
-    from foilsweep.sweep.slurm import slurm_cluster
-
-    cluster = slurm_cluster(jobs=args.slurm, **_slurm_options(args.slurm_option))
-    try:
-        with Client(cluster) as client:
-            run_sweep(args.config, client=client, **run_options)
-    finally:
-        cluster.close()
+    options = _slurm_options(args.slurm_option)
+    run_on_slurm(args.config, args.slurm, options, start_timeout=args.slurm_start_timeout, **run_options)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
