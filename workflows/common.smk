@@ -116,6 +116,16 @@ def figure_files():
     return [paths.figure(label, ext) for label in FIGURES for ext in paths.FIGURE_EXTENSIONS]
 
 
+def run_cores():
+    """The run's --cores, or 0 under a cluster executor (the SLURM profile), which defines no core total."""
+    from snakemake.exceptions import WorkflowError
+
+    try:
+        return workflow.cores
+    except WorkflowError:
+        return 0
+
+
 def sweep_exec_args():
     """The sweep CLI's execution options from config.dask."""
     dask = config["dask"]

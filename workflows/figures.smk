@@ -24,6 +24,7 @@ rule figure:
         stem=lambda wildcards, output: output.png[: -len(".png")],
         options=lambda wildcards: json.dumps({"mu_t_min": config["fits"]["mu_t_min"]}
                                              if wildcards.label == "mutscaling" else {}),
+    localrule: True
     wildcard_constraints:
         label="|".join(l.replace(".", r"\.") for l in paths.FIGURE_INPUTS),
     shell:

@@ -16,6 +16,7 @@ rule fit:
         python=PYTHON,
         options=lambda wildcards: json.dumps(config["fits"]),
         cubes=lambda wildcards, input: " ".join(f"{k}={v}" for k, v in input.items() if k not in ("code", "script")),
+    localrule: True
     wildcard_constraints:
         fit="|".join(paths.FIT_INPUTS),
     shell:

@@ -41,7 +41,7 @@ rule provenance:
     params:
         python=PYTHON,
         profile=config["profile"],
-        cores=workflow.cores,
+        cores=run_cores(),
     localrule: True
     shell:
         "{params.python} {input.script} --profile {params.profile} --cores {params.cores}"

@@ -37,6 +37,7 @@ rule cube:
         runtime=lambda wildcards: max(config["slurm"]["min_runtime"],
                                       int(config["slurm"]["runtime_margin"] * wall_minutes(wildcards.sweep)) + 1),
         mem_mb=lambda wildcards, threads: config["slurm"]["mem_mb_per_worker"] * threads + 1000,
+        cpus_per_task=lambda wildcards, threads: threads,
     wildcard_constraints:
         sweep="|".join(SWEEPS),
     shell:

@@ -94,7 +94,7 @@ def sweep_record(cube_path: str, config_path: str, benchmark: str | None) -> dic
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--profile", required=True)
-    parser.add_argument("--cores", type=int, required=True)
+    parser.add_argument("--cores", type=int, required=True, help="the run's --cores; 0 on a cluster executor")
     parser.add_argument("--configs", nargs="+", required=True)
     parser.add_argument("--cubes", nargs="+", required=True)
     parser.add_argument("--benchmarks", nargs="*", default=[])
@@ -120,7 +120,7 @@ def main(argv=None) -> int:
         "foilsweep_version": foilsweep.__version__,
         "git_commit": source_commit(),
         "commits_of_cubes": sorted({s["foilsweep_commit"] for s in sweeps.values()}),
-        "cores": args.cores,
+        "cores": args.cores or None,  # null: the jobs ran on a cluster executor, which has no core total
         "machine": f"{platform.machine()}, {platform.system()} {platform.release()}, "
         f"Python {platform.python_version()}",
         "wall_seconds": sum(r["seconds"] for r in runs) if runs else sum(walls),
