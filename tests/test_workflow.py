@@ -150,13 +150,16 @@ def copy_workflow(target: Path) -> Path:
     return target
 
 
-def snakemake(target: Path, *args: str, timeout: float) -> subprocess.CompletedProcess:
+def snakemake(
+    target: Path, *args: str, timeout: float, env: dict | None = None
+) -> subprocess.CompletedProcess:
     return subprocess.run(
         [sys.executable, "-m", "snakemake", *args],
         cwd=target,
         capture_output=True,
         text=True,
         timeout=timeout,
+        env=env,
     )
 
 
@@ -226,6 +229,11 @@ def test_ci_profile_end_to_end(tmp_path):
     target = copy_workflow(tmp_path)
     result = snakemake(target, "--cores", "2", "--configfile", "config/ci.yaml", timeout=480)
     assert result.returncode == 0, result.stderr[-5000:]
+    check_ci_outputs(target, cores=2)
+
+
+def check_ci_outputs(target: Path, cores: int | None) -> None:
+    """Every figure, fit, the report and the provenance of a finished ci-profile run in ``target``."""
     for label in paths.FIGURE_INPUTS:
         for ext in paths.FIGURE_EXTENSIONS:
             path = target / paths.figure(label, ext)
@@ -241,7 +249,7 @@ def test_ci_profile_end_to_end(tmp_path):
     # provenance: every sweep, its config's hash, the cores, and the counts of the cube itself
 
     provenance = json.loads((target / paths.PROVENANCE).read_text())
-    assert provenance["cores"] == 2 and provenance["profile"] == "ci"
+    assert provenance["cores"] == cores and provenance["profile"] == "ci"
     assert set(provenance["sweeps"]) == set(paths.all_sweeps())
     for sweep, record in provenance["sweeps"].items():
         config_bytes = (target / paths.sweep_config(sweep)).read_bytes()
