@@ -52,11 +52,12 @@ def slurm():
         cluster.stop()
 
 
-def foilsweep(slurm: LocalSlurm, *args: str, timeout: float = 300) -> subprocess.CompletedProcess:
+def foilsweep(slurm: LocalSlurm, cwd: Path, *args: str, timeout: float = 300) -> subprocess.CompletedProcess:
     env = slurm.env()
     env["PYTHONPATH"] = os.pathsep.join([str(ROOT / "src"), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
     return subprocess.run(
         [sys.executable, "-m", "foilsweep.cli", "sweep", *args, "--no-progress"],
+        cwd=cwd,  # the worker jobs' slurm-<id>.out land here
         env=env,
         capture_output=True,
         text=True,
@@ -98,10 +99,18 @@ def test_the_local_cluster_stops_exactly_its_daemons_also_after_a_failed_start()
 
 def test_sweep_on_slurm_equals_the_local_run_and_says_where_its_jobs_are(slurm, tmp_path):
     local, remote = tmp_path / "local.zarr", tmp_path / "slurm.zarr"
-    result = foilsweep(slurm, str(TINY), "--out", str(local), "--scheduler", "synchronous")
+    result = foilsweep(slurm, tmp_path, str(TINY), "--out", str(local), "--scheduler", "synchronous")
     assert result.returncode == 0, result.stderr[-3000:]
     result = foilsweep(
-        slurm, str(TINY), "--out", str(remote), "--slurm", "1", "--slurm-option", "walltime=00:10:00"
+        slurm,
+        tmp_path,
+        str(TINY),
+        "--out",
+        str(remote),
+        "--slurm",
+        "1",
+        "--slurm-option",
+        "walltime=00:10:00",
     )
     assert result.returncode == 0, result.stderr[-3000:]
     submitted = re.findall(r"SLURM worker job (\d+) submitted", result.stderr)
@@ -125,6 +134,7 @@ def test_a_pending_worker_job_is_reported_with_its_reason_and_given_up_on(slurm,
     out = tmp_path / "pending.zarr"
     result = foilsweep(
         slurm,
+        tmp_path,
         str(TINY),
         "--out",
         str(out),
@@ -147,6 +157,7 @@ def test_a_worker_job_slurm_refuses_is_reported_before_anything_is_submitted(slu
     before = slurm.jobs()
     result = foilsweep(
         slurm,
+        tmp_path,
         str(TINY),
         "--out",
         str(tmp_path / "x.zarr"),
