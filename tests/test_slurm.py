@@ -147,7 +147,8 @@ def test_a_pending_worker_job_is_reported_with_its_reason_and_given_up_on(slurm,
         timeout=120,
     )
     assert result.returncode == 2, result.stderr[-3000:]
-    assert re.search(r"SLURM worker job \d+( submitted)?: PENDING \(BeginTime\)", result.stderr), result.stderr
+    pending = r"SLURM worker job \d+( submitted)?: PENDING \(BeginTime\)"
+    assert re.search(pending, result.stderr), result.stderr
     assert "no SLURM worker joined within 4 s" in result.stderr and "BeginTime" in result.stderr
     assert "Traceback" not in result.stderr
     assert wait_until_no_jobs(slurm) == []  # given up on means cancelled

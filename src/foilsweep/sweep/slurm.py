@@ -97,9 +97,12 @@ def _stderr(line: str) -> None:
 def check_job_script(cluster) -> None:
     """Refuse a worker job SLURM would reject (unknown partition or account, more CPUs or memory than any
     node has, ...) before submitting it: ``sbatch --test-only`` on the cluster's job script."""
-    result = subprocess.run(
-        ["sbatch", "--test-only"], input=cluster.job_script(), capture_output=True, text=True, timeout=60
-    )
+    try:
+        result = subprocess.run(
+            ["sbatch", "--test-only"], input=cluster.job_script(), capture_output=True, text=True, timeout=60
+        )
+    except FileNotFoundError as exc:
+        raise SlurmStartError("no sbatch here: run --slurm where SLURM's commands are") from exc
     if result.returncode != 0:
         said = " ".join((result.stderr or result.stdout).split())
         raise SlurmStartError(f"SLURM refuses the worker job: {said}")
@@ -115,6 +118,9 @@ def squeue_states(job_ids: list[str]) -> dict[str, tuple[str, str]]:
         text=True,
         timeout=60,
     )
+    if result.returncode != 0:
+        said = " ".join(result.stderr.split())
+        raise subprocess.SubprocessError(said or f"squeue exited with {result.returncode}")
     states = {}
     for line in result.stdout.splitlines():
         job, _, rest = line.partition("|")
