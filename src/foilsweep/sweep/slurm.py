@@ -149,6 +149,9 @@ class WorkerJobs:
 
     def describe(self) -> str:
         if not self.states:
+            ids = self.job_ids()
+            if ids:
+                return f"job {', '.join(ids)}, state unknown"
             return "no job id yet (sbatch has not answered)"
         return ", ".join(f"job {job} {_state_text(*state)}" for job, state in sorted(self.states.items()))
 
