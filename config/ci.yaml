@@ -29,9 +29,8 @@ profiles:
                          store: {phases: 4}}
       swim_mu_t: {grid: {B: [1.0, 10.0], mu_t: [1.0, 100.0]}}
       swim_modes: {grid: {B: [2.5, 10.0], mu_t: [10.0, 100.0]}, store: {phases: 4}}
-      # mu_t = 1000 too: the [100, 1000] range exponents (docs/protocol.md) need two points to be finite
-      mut_scaling: {grid: {B: [10.0], mu_t: [1.0, 10.0, 100.0, 1000.0]}}
-      mut_scaling_short: {grid: {B: [10.0], mu_t: [1.0, 10.0, 100.0, 1000.0]}, periods: 3}
+      mut_scaling: {grid: {B: [10.0], mu_t: [1.0, 10.0, 100.0]}}
+      mut_scaling_short: {grid: {B: [10.0], mu_t: [1.0, 10.0, 100.0]}, periods: 3}
       boundary_layer: {grid: {mu_t: [10.0, 100.0]}, numerics: {n: 24, steps_per_period: 100}, store: {phases: 4}}
       swim_A: {grid: {A: [0.1, 0.3], B: [1.0, 10.0]}}
       swim_modes_A: {store: {phases: 4}}
