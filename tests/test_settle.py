@@ -22,8 +22,7 @@ def feed(states, halves=None, settle=None, free=False):
     for k, x in enumerate(states):
         h = None if halves is None or k == 0 else halves[k]
         end = np.array([x[m - 1], x[2 * m - 1]])
-        end_h = None if h is None else np.array([h[m - 1], h[2 * m - 1]])
-        monitor.push(x, h, end, end_h, math.nan, math.nan, np.ones(2))
+        monitor.push(x, h, end, math.nan, math.nan, np.ones(2))
         verdicts.append(monitor.verdict() if k else None)
     return monitor, verdicts
 

@@ -119,10 +119,10 @@ _NOT_YET = SettleVerdict(False, 0, False, math.nan, math.inf, math.nan, "too few
 class SettleMonitor:
     """Feeds on one sample per integer time (and the half period before it) and judges the criterion.
 
-    ``push(state, half, free_end, free_end_half, speed, power, scale)``: ``state``/``half`` the whole-body
-    state vectors (unscaled) at t = k and t = k - 1/2, ``free_end``/``free_end_half`` the free end's (y, y_t)
-    there, ``speed``/``power`` the period's mean -u_bar and P_bar, ``scale`` the motion's (y, y_t) scale over
-    the period. ``verdict()`` judges at the last pushed time.
+    ``push(state, half, free_end, speed, power, scale)``: ``state``/``half`` the whole-body state vectors
+    (unscaled) at t = k and t = k - 1/2, ``free_end`` the free end's (y, y_t) at t = k, ``speed``/``power``
+    the period's mean -u_bar and P_bar, ``scale`` the motion's (y, y_t) scale over the period.
+    ``verdict()`` judges at the last pushed time.
     """
 
     def __init__(self, settle: dict, free: bool, n: int, heave_speed: float):
@@ -134,7 +134,6 @@ class SettleMonitor:
         self._states: list = []  # the whole run: the contraction is measured where the decay was
         self._halves: deque = deque(maxlen=need)
         self._ends: deque = deque(maxlen=need)
-        self._ends_half: deque = deque(maxlen=need)
         self._speed: deque = deque(maxlen=settle["window"])
         self._power: deque = deque(maxlen=settle["window"])
         self._scale = np.ones(2)
@@ -142,7 +141,7 @@ class SettleMonitor:
         self.first_settled: float = math.nan  # periods run when the criterion first held
         self.first_verdict: SettleVerdict | None = None  # the verdict then (its contraction was fitted)
 
-    def push(self, state, half, free_end, free_end_half, speed, power, scale) -> None:
+    def push(self, state, half, free_end, speed, power, scale) -> None:
         if self._states:
             self.periods += 1
             self._speed.append(speed)
@@ -150,7 +149,6 @@ class SettleMonitor:
         self._states.append(np.asarray(state, dtype=float))
         self._halves.append(None if half is None else np.asarray(half, dtype=float))
         self._ends.append(np.asarray(free_end, dtype=float))
-        self._ends_half.append(None if free_end_half is None else np.asarray(free_end_half, dtype=float))
         scale = np.asarray(scale, dtype=float)
         floor = max(float(np.max(scale)), 1e-300)
         self._scale = np.where(scale > 1e-12 * floor, scale, floor)

@@ -294,7 +294,7 @@ def simulate(
         chunk = steps_per_period  # judged at every period boundary
         monitor = SettleMonitor(settle, free, n, 2.0 * math.pi * A)
         now = np.stack([hist_pos[0, 0], hist_pos[0, 1], hist_vel[0, 0], hist_vel[0, 1]])
-        monitor.push(_body_state(now, free), None, now[[1, 3], -1], None, math.nan, math.nan, np.ones(2))
+        monitor.push(_body_state(now, free), None, now[[1, 3], -1], math.nan, math.nan, np.ones(2))
     done = 0
     isave = extra
     t_end = t_start + nsteps * dt
@@ -386,8 +386,7 @@ def _judge(monitor, fields, scalars, isave, per_period, free, n):
         w = np.full(n + 1, 1.0 / n)
         w[0] = w[-1] = 0.5 / n
         speed = -float(np.mean(fields[rows, 2, :] @ w))
-    monitor.push(_body_state(end, free), _body_state(mid, free), end[[1, 3], -1], mid[[1, 3], -1], speed,
-                 power, scale)  # fmt: skip
+    monitor.push(_body_state(end, free), _body_state(mid, free), end[[1, 3], -1], speed, power, scale)
     return monitor.verdict()
 
 

@@ -51,8 +51,7 @@ def benchmark(rule: str, name: str) -> str:
     return f"{RESULTS}/benchmarks/{rule}/{name}.tsv"
 
 
-REPORT = f"{RESULTS}/report.md"
-PROVENANCE = f"{RESULTS}/provenance.json"
+set_results(RESULTS)
 CLAIMS = "workflows/report/claims.yaml"
 FIGURE_EXTENSIONS = ("pdf", "png")
 

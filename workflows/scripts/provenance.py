@@ -19,14 +19,7 @@ import platform
 from pathlib import Path
 
 import numpy as np
-
-
-def _job_wall(path: str) -> float:
-    rows = Path(path).read_text().splitlines()
-    if len(rows) < 2:
-        return math.nan
-    record = dict(zip(rows[0].split("\t"), rows[-1].split("\t"), strict=False))
-    return float(record.get("s", "nan"))
+from report import _job_seconds  # the snakemake benchmark reader (this directory is on sys.path)
 
 
 def snakemake_invocations(log_dir: Path) -> list[dict]:
@@ -80,7 +73,9 @@ def sweep_record(cube_path: str, config_path: str, benchmark: str | None) -> dic
         "failed": _count(status, FAILED),
         "pending": _count(status, PENDING),
         "simulation_core_seconds": float(np.nansum(cube["wall_time"].values)),
-        "job_wall_seconds": _job_wall(benchmark) if benchmark else math.nan,
+        "job_wall_seconds": _job_seconds([benchmark]).get(Path(benchmark).stem, (math.nan,))[0]
+        if benchmark
+        else math.nan,
     }
     if "settled" in cube:
         settled = np.asarray(cube["settled"].values)[ok]

@@ -284,10 +284,7 @@ class Chains(Sequence):
     def __getitem__(self, j):
         if isinstance(j, slice):
             return [self[i] for i in range(*j.indices(len(self)))]
-        if j < 0:
-            j += len(self)
-        if not 0 <= j < len(self):
-            raise IndexError(j)
+        j = _position(j, len(self))
         if not self.continuation:
             return [self._point(0, None, np.unravel_index(j, self.shape))]
         b, r = divmod(j, self.per_branch)
@@ -308,6 +305,14 @@ class Chains(Sequence):
             yield self[j]
 
 
+def _position(i: int, size: int) -> int:
+    """A sequence index (negative counts from the end) as a position in [0, size), else IndexError."""
+    j = i + size if i < 0 else i
+    if not 0 <= j < size:
+        raise IndexError(i)
+    return j
+
+
 class _Points(Sequence):
     def __init__(self, chains: Chains):
         self.chains = chains
@@ -319,11 +324,7 @@ class _Points(Sequence):
     def __getitem__(self, i):
         if isinstance(i, slice):
             return [self[k] for k in range(*i.indices(len(self)))]
-        if i < 0:
-            i += len(self)
-        if not 0 <= i < len(self):
-            raise IndexError(i)
-        c, k = divmod(i, self.per_chain)
+        c, k = divmod(_position(i, len(self)), self.per_chain)
         return self.chains[c][k]
 
     def __iter__(self):

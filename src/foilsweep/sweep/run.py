@@ -27,7 +27,7 @@ from .config import (
     normalize_config,
     reorder_grid,
 )
-from .cost import PointCost, estimate_counts, estimate_points
+from .cost import PointCost, estimate_counts
 from .cube import (
     CONVERGED,
     FAILED,
@@ -86,16 +86,24 @@ def _as_config(config: dict | str | os.PathLike) -> dict:
     return out
 
 
-def estimate_seconds(config: dict, grid: Grid, points: list[Point] | None = None) -> PointCost:
-    """Estimated single-core seconds of simulating ``points`` (default: every simulation of the grid) from
-    the measured cost table (:mod:`foilsweep.sweep.cost`): ``cap`` and ``expected`` (with settle)."""
-    if points is not None:
-        return estimate_points(config, [p.parameters for p in points])
-    # every simulation of the grid, from its axes: (A, mu_t) pairs times the points sharing each
+def estimate_seconds(config: dict, grid: Grid, pending: np.ndarray | None = None) -> PointCost:
+    """Estimated single-core seconds from the measured cost table (:mod:`foilsweep.sweep.cost`): ``cap``
+    and ``expected`` (with settle), for every simulation of the grid or, with ``pending`` (a boolean mask
+    of the grid's shape), for the pending points. The cost depends only on A and mu_t, so the grid is
+    priced from its axes: the points of each (A, mu_t) pair counted, never one by one."""
     A, mu_t = grid.coords["A"], grid.coords["mu_t"]
-    sims = _points_to_simulate(grid, None)
-    each = sims / max(1, len(A) * len(mu_t))
-    return estimate_counts(config, {(float(a), float(m)): each for a in A for m in mu_t})
+    if pending is None:
+        each = _points_to_simulate(grid, None) / max(1, len(A) * len(mu_t))
+        counts = np.full((len(A), len(mu_t)), each)
+    else:
+        ia, im = grid.dims.index("A"), grid.dims.index("mu_t")
+        others = tuple(i for i in range(len(grid.dims)) if i not in (ia, im))
+        counts = np.sum(pending, axis=others)
+        if ia > im:
+            counts = counts.T
+    return estimate_counts(
+        config, {(float(a), float(m)): counts[i, j] for i, a in enumerate(A) for j, m in enumerate(mu_t)}
+    )
 
 
 def measure_seconds_per_step(config: dict, grid: Grid) -> float:
@@ -482,7 +490,7 @@ def _run_locked(config, grid, out, workers, scheduler, overwrite, strict, progre
     pf = point_function or simulate_point
     new_failures: list[dict] = []
     measured = 0.0
-    predicted = estimate_seconds(config, grid, [p for p in grid.points if status[p.index] == PENDING])
+    predicted = estimate_seconds(config, grid, status == PENDING)
     cluster = own_client = bar = None
     try:
         if finished < grid.size:
