@@ -26,6 +26,7 @@ from typing import NamedTuple
 import numpy as np
 import xarray as xr
 
+from . import paper
 from .window import _check_dataset, _positive, trailing, values_at
 
 __all__ = [
@@ -37,8 +38,14 @@ __all__ = [
     "PAPER_EXPONENTS",
 ]
 
-#: The paper's exponents (width, slope, fourth derivative): x mu^(1/3), y_x mu^(1/4), y_xxxx mu^(-3/4)
-PAPER_EXPONENTS = (1 / 3, 1 / 4, -3 / 4)
+#: The paper's rescalings (width, slope, fourth derivative): x mu^(1/3), y_x mu^(1/4), y_xxxx mu^(-3/4),
+#: the negatives of its scalings in :mod:`foilsweep.analysis.paper` (width ~ mu^(-1/3), y_x ~ mu^(-1/4),
+#: y_xxxx ~ mu^(3/4))
+PAPER_EXPONENTS = (
+    -paper.WIDTH_EXPONENT.value,
+    -paper.SLOPE_EXPONENT.value,
+    -paper.FOURTH_EXPONENT.value,
+)
 
 _STENCIL = 9
 

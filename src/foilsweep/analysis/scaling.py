@@ -2,8 +2,8 @@
 
 A fit y = C x^a is ordinary least squares of log y on log x; the interval of the exponent is the Student-t
 interval of the slope (n - 2 degrees of freedom), which assumes independent, roughly log-normal scatter.
-Nothing here knows the paper's exponents (1/4, 5/12): compare them with the fitted interval, do not fit to
-them.
+The fits never use the paper's exponents (1/4, 5/12, in :mod:`foilsweep.analysis.paper`): compare them
+with the fitted interval, do not fit to them.
 """
 
 from __future__ import annotations
@@ -13,10 +13,13 @@ from typing import NamedTuple
 import numpy as np
 from scipy import stats
 
+from . import paper
+
 __all__ = ["PowerLaw", "fit_power_law", "local_exponents", "PAPER_SCALING"]
 
 #: The paper's exponents (fig:mutscaling), for comparison only: -ū ∝ mu_t^(1/4), P̄ ∝ mu_t^(5/12)
-PAPER_SCALING = {"speed": 1 / 4, "power": 5 / 12}
+#: (from :mod:`foilsweep.analysis.paper`, where they are cited)
+PAPER_SCALING = {"speed": paper.SPEED_EXPONENT.value, "power": paper.POWER_EXPONENT.value}
 
 
 class PowerLaw(NamedTuple):
