@@ -9,7 +9,7 @@ from matplotlib.figure import Figure
 
 from foilsweep import figures
 from foilsweep.figures import derived
-from foilsweep.figures._common import PERIODIAG_STATES, PERIODIAGA_STATES, converged, state_label, state_style
+from foilsweep.figures._common import PERIODIAG_STATES, PERIODIAGA_STATES, state_label, state_style
 
 # A cycle of states covering every marker of both captions, a fallback period and non-periodic.
 STATES = [
@@ -255,9 +255,9 @@ def test_paper_markers_follow_the_captions():
     assert "4" in state_style(4, True)["marker"]  # fallback: the period number as the glyph
 
 
-def test_converged_reads_the_flag_encoding():
-    cube = make_cube(0.1, [1.0, 2.0], 1.0, failed=[(0, 1, 0)])
-    assert converged(cube).values.tolist() == [[[True], [False]]]
+def test_mutscaling_without_a_short_cube_has_one_row():
+    one_row = figures.FIGURES["mutscaling"](cube=cubes_for("mutscaling")["cube"])
+    assert len(panels(one_row)) == 2
 
 
 def test_figure_refuses_a_cube_with_an_unexpected_axis():
@@ -284,75 +284,19 @@ def test_lincomp_matches_a_linear_cube():
     np.testing.assert_allclose(lines[0].get_ydata(), lines[1].get_ydata(), atol=1e-12)
 
 
-# --- the shared reductions -------------------------------------------------------------------------------
+# --- the shared reductions moved to foilsweep.analysis (tests/test_analysis_cubes.py); the old names stay
 
 
-def test_amplitude_spectrum_of_a_sine():
-    t = np.arange(400) / 40
-    f, amp = derived.amplitude_spectrum(t, 0.3 * np.sin(2 * np.pi * 2.0 * t) + 1.0)
-    assert f[np.argmax(amp)] == pytest.approx(2.0)
-    assert amp.max() == pytest.approx(0.3, rel=1e-6)
-    # t from 0 to 10 inclusive (the first phase repeated at the end): no leakage either
-    t = np.arange(401) / 40
-    f, amp = derived.amplitude_spectrum(t, np.sin(2 * np.pi * t))
-    assert np.sort(amp)[-2] < 1e-12
+def test_old_names_of_the_moved_reductions_still_import():
+    from foilsweep.analysis import cubes
+    from foilsweep.analysis import derived as moved
+    from foilsweep.figures import _common, free
 
-
-def test_powerlaw_fit_recovers_exponent_and_covers_it():
-    rng = np.random.default_rng(1)
-    x = np.geomspace(1, 1000, 12)
-    y = 2.0 * x**0.25 * np.exp(0.02 * rng.standard_normal(x.size))
-    fit = derived.powerlaw_fit(x, y)
-    assert fit["exponent"] == pytest.approx(0.25, abs=0.02)
-    assert fit["interval"][0] < 0.25 < fit["interval"][1]
-    assert fit["points"] == 12
-    assert np.isnan(derived.powerlaw_fit([1.0], [1.0])["exponent"])
-
-
-def test_log_peaks_refines_between_grid_points():
-    B = np.geomspace(0.5, 20, 15)
-    amp = 1 / (np.log(B / 3.19) ** 2 + 0.05)
-    peaks = derived.log_peaks(B, amp)
-    assert len(peaks) == 1 and not peaks[0]["edge"]
-    assert peaks[0]["B"] == pytest.approx(3.19, rel=0.05)
-    edge = derived.log_peaks(B, B)
-    assert edge[0]["edge"] and edge[0]["B"] == pytest.approx(20)
-    assert derived.nearest_peak(peaks, 3.0)["B"] == peaks[0]["B"]
-    assert derived.nearest_peak(peaks, 0.08) is None
-
-
-def test_x_derivatives_of_a_curved_shape():
-    s = np.linspace(0, 1, 129)
-    theta = 0.2 * np.sin(np.pi * s)  # a gently bent body at uniform arclength
-    x = np.concatenate([[0.0], np.cumsum((np.cos(theta[1:]) + np.cos(theta[:-1])) / 2 * np.diff(s))])
-    y = np.concatenate([[0.0], np.cumsum((np.sin(theta[1:]) + np.sin(theta[:-1])) / 2 * np.diff(s))])
-    d = derived.x_derivatives(s, x, y)
-    np.testing.assert_allclose(d[1], np.tan(theta), atol=1e-4)
-    with pytest.raises(ValueError):
-        derived.x_derivatives(s, np.zeros_like(s), s)  # vertical body: y is not a function of x
-
-
-def test_collapse_spread():
-    xi = np.linspace(0, 3, 50)
-    same = [(xi, np.sin(xi)), (xi, np.sin(xi))]
-    assert derived.collapse_spread(same, 2.0) == pytest.approx(0.0, abs=1e-12)
-    apart = [(xi, np.sin(xi)), (xi, 2 * np.sin(xi))]
-    assert derived.collapse_spread(apart, 2.0) > 0.2
-    assert np.isnan(derived.collapse_spread(same[:1], 2.0))
-
-
-def test_scaling_and_boundary_layer_fits_on_synthetic_laws():
-    cube = cubes_for("mutscaling")["cube"]
-    fits = figures.scaling_fits(cube, mu_t_min=10)
-    assert fits[10.0]["speed"]["exponent"] == pytest.approx(0.25, abs=1e-9)
-    narrow = figures.scaling_fits(cube, mu_t_min=30, mu_t_max=300)
-    assert narrow[10.0]["speed"]["points"] == 3 and narrow[10.0]["speed"]["exponent"] == pytest.approx(0.25)
-    one_row = figures.FIGURES["mutscaling"](cube=cube)
-    assert len(panels(one_row)) == 2
-    assert fits[10.0]["power"]["exponent"] == pytest.approx(5 / 12, abs=1e-9)
-    curves = figures.boundary_layer_curves(cubes_for("boundarylayer")["cube"])
-    assert len(curves) == 4
-    numbers = figures.boundary_layer_fits(curves)
-    assert np.isfinite(numbers["collapse_slope_scaled"]) and np.isfinite(
-        numbers["slope_exponent"]["exponent"]
-    )
+    assert figures.scaling_fits is cubes.scaling_fits and free.scaling_fits is cubes.scaling_fits
+    assert figures.boundary_layer_curves is cubes.boundary_layer_curves
+    assert figures.boundary_layer_fits is cubes.boundary_layer_fits
+    assert figures.tip_series is cubes.tip_series and figures.linear_solution is cubes.linear_solution
+    for name in ("converged", "only", "values", "by_branch", "branch_names", "fmt", "state_label"):
+        assert getattr(_common, name) is getattr(cubes, name), name
+    for name in moved.__all__:
+        assert getattr(derived, name) is getattr(moved, name), name

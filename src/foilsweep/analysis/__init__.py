@@ -3,8 +3,14 @@
 Every function takes a trajectory ``xarray.Dataset`` as returned by :func:`foilsweep.simulate` (see
 ``docs/trajectory.md``) and a window ``periods`` (the last ``periods`` heave periods; default the second
 half of the run), and returns plain numbers, arrays or small named tuples. See ``docs/analysis.md``.
+
+Three submodules sit beside them: :mod:`~foilsweep.analysis.cubes` reads sweep cubes (CF flag decoding,
+selection, status and settle counts, the scaling and boundary-layer reductions the figures and fits share),
+:mod:`~foilsweep.analysis.derived` holds total versions of the functions here for tiny or failed grids, and
+:mod:`~foilsweep.analysis.paper` owns the paper's claimed values and the tolerances fits are judged by.
 """
 
+from . import cubes, derived, paper  # noqa: F401  (submodules: analysis.cubes, .derived, .paper)
 from .boundary_layer import (
     PAPER_EXPONENTS,
     ShapeDerivatives,

@@ -1,14 +1,26 @@
-"""Thin adapters from foilsweep.analysis to what the figures and the workflow's fits need.
+"""Total versions of the analysis functions that the cube reductions, the figures and the fits need.
 
-The numerics live in :mod:`foilsweep.analysis`; these wrappers only make the answers total (a finite value
-and a flag instead of an exception on a tiny or failed grid, plain dicts for JSON).
+The numerics live in the other modules of :mod:`foilsweep.analysis`; these wrappers only make the answers
+total (a finite value and a flag instead of an exception on a tiny or failed grid, plain dicts for JSON).
+Moved here from ``foilsweep.figures.derived``, which re-exports them.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from foilsweep import analysis
+from .boundary_layer import collapse_metric, shape_derivatives
+from .scaling import fit_power_law
+from .vibration import resonance_peaks, signal_spectrum
+
+__all__ = [
+    "amplitude_spectrum",
+    "x_derivatives",
+    "powerlaw_fit",
+    "log_peaks",
+    "nearest_peak",
+    "collapse_spread",
+]
 
 
 def amplitude_spectrum(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -23,12 +35,12 @@ def amplitude_spectrum(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.nda
         # samples from t0 to t0 + N periods inclusive repeat the first phase at the end; drop it so the
         # window is exactly N periods and a periodic signal has no leakage
         t, y = t[:-1], y[:-1]
-    return analysis.signal_spectrum(t, y - y.mean())
+    return signal_spectrum(t, y - y.mean())
 
 
 def x_derivatives(s, x, y) -> dict[int, np.ndarray]:
     """d_x y and d_x^4 y along a shape given at uniform arclength nodes s (``analysis.shape_derivatives``)."""
-    d = analysis.shape_derivatives(s, x, y)
+    d = shape_derivatives(s, x, y)
     return {1: d.y_x, 2: d.y_xx, 3: d.y_xxx, 4: d.y_xxxx}
 
 
@@ -41,7 +53,7 @@ def powerlaw_fit(x, y, level: float = 0.95) -> dict:
     n = int(np.count_nonzero(keep))
     if n < 2 or np.unique(x[keep]).size < 2:
         return dict(exponent=float("nan"), interval=[float("nan")] * 2, prefactor=float("nan"), points=n)
-    fit = analysis.fit_power_law(x[keep], y[keep], confidence=level)
+    fit = fit_power_law(x[keep], y[keep], confidence=level)
     return dict(
         exponent=float(fit.exponent),
         interval=[float(v) for v in fit.interval],
@@ -62,7 +74,7 @@ def log_peaks(B, amplitude) -> list[dict]:
     if not ok.any():
         return []
     if ok.sum() >= 3:
-        peaks = analysis.resonance_peaks(B[ok], a[ok])
+        peaks = resonance_peaks(B[ok], a[ok])
         if peaks.B.size:
             return [
                 dict(B=float(b), amplitude=float(v), edge=False)
@@ -88,6 +100,6 @@ def collapse_spread(curves: list[tuple[np.ndarray, np.ndarray]], xi_max: float) 
     if len(curves) < 2:
         return float("nan")
     try:
-        return analysis.collapse_metric(curves, x_range=(0.0, xi_max))
+        return collapse_metric(curves, x_range=(0.0, xi_max))
     except ValueError:
         return float("nan")

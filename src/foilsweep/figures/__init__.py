@@ -1,10 +1,20 @@
 """The paper's figures: one plotting function per figure label, each returning a matplotlib Figure.
 
 ``FIGURES`` maps every label of FIGURES.md (without ``fig:``) to its function; the workflow's figure rule
-looks the function up here. All figures share ``foilsweep.mplstyle``.
+looks the function up here. All figures share ``foilsweep.mplstyle``. The numbers behind them (scaling and
+boundary-layer fits, tip series) are computed in :mod:`foilsweep.analysis.cubes`; their names are
+re-exported here.
 """
 
 from __future__ import annotations
+
+from foilsweep.analysis.cubes import (
+    boundary_layer_curves,
+    boundary_layer_fits,
+    linear_solution,
+    scaling_fits,
+    tip_series,
+)
 
 from ._common import PAPER_MARKERS, paper_style, state_label, state_style, style_path
 from .fixed import (
@@ -16,17 +26,14 @@ from .fixed import (
     plot_resonancemu,
 )
 from .free import (
-    boundary_layer_curves,
-    boundary_layer_fits,
     plot_boundarylayer,
     plot_mutscaling,
     plot_SwimBvsA,
     plot_SwimBvsMut,
     plot_SwimMode,
     plot_SwimModeA,
-    scaling_fits,
 )
-from .linear_comparison import linear_solution, plot_lincomp, plot_lmcompA, tip_series
+from .linear_comparison import plot_lincomp, plot_lmcompA
 
 FIGURES = {
     "lincomp": plot_lincomp,

@@ -1,4 +1,8 @@
-"""Shared pieces of the figure functions: the style, the paper's state markers, cube selection helpers."""
+"""Shared pieces of the figure functions: the style, the paper's state markers, drawing helpers.
+
+The cube helpers (converged, only, values, fmt, branch_names, by_branch, state_label) live in
+:mod:`foilsweep.analysis.cubes` and are re-exported here for the figure modules and older scripts.
+"""
 
 from __future__ import annotations
 
@@ -13,12 +17,20 @@ matplotlib.use("Agg", force=False)
 
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-import xarray as xr  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter  # noqa: E402
 
-PARAMETER_DIMS = ("A", "B", "mu_t", "mu_f")
+from foilsweep.analysis.cubes import (  # noqa: E402, F401  (re-exported: the figures' and old scripts' names)
+    PARAMETER_DIMS,
+    branch_names,
+    by_branch,
+    converged,
+    fmt,
+    only,
+    state_label,
+    values,
+)
 
 # Axis labels in the paper's symbols.
 LABELS = {
@@ -122,13 +134,6 @@ def panel_label(ax, index: int, text: str | None = None) -> None:
     ax.set_title(f"{tag} {text}" if text else tag, loc="left", fontsize=9)
 
 
-def state_label(period: int, symmetric: bool | None) -> str:
-    """Short legend text of a dynamical state: "non-periodic", "sym P1", "asym P13"."""
-    if period is None or period <= 0:
-        return "non-periodic"
-    return f"{'sym' if symmetric else 'asym'} P{int(period)}"
-
-
 def state_style(period: int, symmetric: bool | None) -> dict:
     """Marker keywords (marker, colours, label) for a (period, symmetric) state; every pair gets one.
 
@@ -179,71 +184,6 @@ def state_handles(states: Iterable[tuple[int, bool | None]], failed: bool = Fals
     if failed:
         handles.append(Line2D([], [], linestyle="none", markersize=6, **FAILED_STYLE))
     return handles
-
-
-def converged(cube: xr.Dataset) -> xr.DataArray:
-    """Boolean mask of the points whose simulation finished (status converged / ok), any encoding."""
-    if "status" not in cube:
-        return xr.ones_like(cube[next(iter(cube.data_vars))], dtype=bool)
-    status = cube["status"]
-    if status.dtype.kind in "OUS":
-        values = np.char.lower(np.asarray(status.values, dtype=str))
-        ok = np.isin(values, ["converged", "ok", "done", "success", "succeeded"])
-        return xr.DataArray(ok, dims=status.dims, coords=status.coords)
-    flag = status.attrs.get("flag_meanings", "")
-    if flag:
-        names = flag.split()
-        values = np.asarray(status.attrs.get("flag_values", list(range(len(names)))))
-        ok_codes = [
-            v for v, n in zip(values, names, strict=False) if n.lower() in ("converged", "ok", "done")
-        ]
-        return status.isin(ok_codes)
-    return status == 0
-
-
-def only(cube: xr.Dataset, keep: Iterable[str] = (), **selection) -> xr.Dataset:
-    """Select ``selection`` (nearest values) and drop every other length-1 parameter dimension.
-
-    Raises ValueError naming the dimension if a parameter dimension not in ``keep`` has several values,
-    so a figure never silently averages or picks from a cube built for another purpose.
-    """
-    keep = set(keep)
-    for dim, value in selection.items():
-        if dim in cube.dims:
-            cube = cube.sel({dim: value}, method="nearest")
-        elif dim in cube.coords and cube[dim].ndim == 0:
-            continue
-        else:
-            raise ValueError(f"cube has no dimension {dim!r} to select {value!r} from")
-    for dim in [d for d in PARAMETER_DIMS if d in cube.dims and d not in keep]:
-        if cube.sizes[dim] != 1:
-            raise ValueError(f"cube has {cube.sizes[dim]} values of {dim}; this figure expects one")
-        cube = cube.isel({dim: 0})
-    return cube
-
-
-def values(cube: xr.Dataset, dim: str) -> np.ndarray:
-    """The coordinate values of a dimension as a float array."""
-    return np.asarray(cube[dim].values, dtype=float)
-
-
-def fmt(value: float) -> str:
-    """Compact number for titles and legends (0.05, 3.05, 100)."""
-    return f"{float(value):.3g}"
-
-
-def branch_names(cube: xr.Dataset) -> list[str]:
-    """The branch labels of a continuation cube, or [None] if it has no branch dimension."""
-    if "branch" not in cube.dims:
-        return [None]
-    return [str(b) for b in cube["branch"].values]
-
-
-def by_branch(cube: xr.Dataset, branch):
-    """The part of the cube on one branch (the cube itself when it has no branch dimension)."""
-    if branch is None or "branch" not in cube.dims:
-        return cube
-    return cube.sel(branch=branch)
 
 
 BRANCH_LINESTYLE = {None: "-", "forward": "-", "backward": "--"}

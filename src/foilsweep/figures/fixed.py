@@ -7,6 +7,8 @@ import xarray as xr
 from matplotlib.figure import Figure
 
 from foilsweep import linear
+from foilsweep.analysis import paper
+from foilsweep.analysis.cubes import point_state, settled_summary
 
 from ._common import (
     BRANCH_LINESTYLE,
@@ -31,19 +33,8 @@ from ._common import (
     values,
 )
 
-# fig:periodorbit and fig:FreqMu1A0.3: the state the paper reports at each B (A = 0.3, mu = 1).
-PAPER_ORBIT_STATES = {
-    0.6: (1, True),
-    0.5: (1, False),
-    0.48: (13, False),
-    0.45: (10, False),
-    0.4: (5, False),
-    0.35: (1, True),
-    0.33: (3, True),
-    0.31: (0, None),
-    0.3: (9, True),
-    0.2: (0, None),
-}
+# fig:periodorbit and fig:FreqMu1A0.3: the state the paper reports at each B (A = 0.3, mu = 1)
+PAPER_ORBIT_STATES = paper.ORBIT_STATES
 
 
 def _state_scatter(ax, cube: xr.Dataset, xdim: str, ydim: str) -> tuple[list, bool]:
@@ -156,11 +147,10 @@ def _run_note(cube: xr.Dataset) -> str:
 
 def _settled_share(cube: xr.Dataset) -> str:
     """ "k of m points" that stopped settled before the cap, or "" when none did (a fixed-length cube)."""
-    if "settled" not in cube or "periods_run" not in cube or "periods" not in cube.attrs:
+    summary = settled_summary(cube)
+    if not summary or not summary["stopped_early"]:
         return ""
-    ok = converged(cube).values
-    stopped = ok & (cube["settled"].values == 1) & (cube["periods_run"].values < float(cube.attrs["periods"]))
-    return f"{int(stopped.sum())} of {int(ok.sum())} points" if stopped.any() else ""
+    return f"{summary['stopped_early']} of {summary['converged']} points"
 
 
 @styled
@@ -219,11 +209,6 @@ def plot_FreqMu1A03(cube: xr.Dataset, f_max: float = 4.0) -> Figure:
     return fig
 
 
-def _point_state(point: xr.Dataset) -> tuple[int, bool | None]:
-    p = int(point["period"].values) if np.isfinite(point["period"].values) else 0
-    return (p, bool(point["symmetric"].values) if p > 0 else None)
-
-
 @styled
 def plot_periodorbit(cube: xr.Dataset) -> Figure:
     """fig:periodorbit: for each B (up to 10), snapshots of the foil and the free-end phase plot
@@ -236,15 +221,15 @@ def plot_periodorbit(cube: xr.Dataset) -> Figure:
         point = cube.sel(B=b)
         row, col = 2 * (k // 5), k % 5
         snap, phase = axes[row, col], axes[row + 1, col]
-        paper = min(PAPER_ORBIT_STATES, key=lambda v: abs(v - b))
-        paper_text = state_label(*PAPER_ORBIT_STATES[paper]) if abs(paper - b) < 1e-9 else "-"
+        nearest = min(PAPER_ORBIT_STATES, key=lambda v: abs(v - b))
+        paper_text = state_label(*PAPER_ORBIT_STATES[nearest]) if abs(nearest - b) < 1e-9 else "-"
         if not bool(ok.sel(B=b)):
             no_data(snap, "failed")
             no_data(phase, "failed")
         else:
             draw_shapes(snap, point["shape_x"].values, point["shape_y"].values)
             phase.plot(point["tip_y"].values, point["tip_y_t"].values, color="k", linewidth=0.5)
-            ours = state_label(*_point_state(point))
+            ours = state_label(*point_state(point))
             snap.set_title(
                 f"({chr(97 + k if k < 5 else 102 + k)}) $B={fmt(b)}$\n{ours} (paper: {paper_text})",
                 loc="left",

@@ -2,11 +2,20 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
+
+# the reductions of cubes these figures draw (moved to foilsweep.analysis.cubes; re-exported by name)
+from foilsweep.analysis import paper
+from foilsweep.analysis.cubes import (  # noqa: F401
+    LAYER_FOURTH_SCALE,
+    LAYER_SLOPE_SCALE,
+    LAYER_X_SCALE,
+    boundary_layer_curves,
+    boundary_layer_fits,
+    scaling_fits,
+)
 
 from ._common import (
     LABELS,
@@ -21,13 +30,13 @@ from ._common import (
     styled,
     values,
 )
-from .derived import collapse_spread, powerlaw_fit, x_derivatives
 
-PAPER_SPEED_EXPONENT = 1 / 4
-PAPER_POWER_EXPONENT = 5 / 12
-SLOPE_EXPONENT = -1 / 4  # d_x y ~ mu_t^(-1/4)
-FOURTH_EXPONENT = 3 / 4  # d_x^4 y ~ mu_t^(3/4)
-WIDTH_EXPONENT = -1 / 3  # boundary-layer width ~ mu_t^(-1/3)
+# the paper's exponents (foilsweep.analysis.paper), under the names this module has always had
+PAPER_SPEED_EXPONENT = paper.SPEED_EXPONENT.value
+PAPER_POWER_EXPONENT = paper.POWER_EXPONENT.value
+SLOPE_EXPONENT = paper.SLOPE_EXPONENT.value  # d_x y ~ mu_t^(-1/4)
+FOURTH_EXPONENT = paper.FOURTH_EXPONENT.value  # d_x^4 y ~ mu_t^(3/4)
+WIDTH_EXPONENT = paper.WIDTH_EXPONENT.value  # boundary-layer width ~ mu_t^(-1/3)
 
 
 def _curves_vs_B(ax, cube: xr.Dataset, variable: str, series_dim: str, label: str, log_y: bool) -> None:
@@ -172,24 +181,8 @@ def plot_SwimModeA(cube: xr.Dataset, B_values=(1.8, 2.5)) -> Figure:
     return fig
 
 
-def scaling_fits(cube: xr.Dataset, mu_t_min: float = 10.0, mu_t_max: float = math.inf) -> dict:
-    """Power-law fits -u ~ mu_t^a and P ~ mu_t^b for each B over mu_t_min <= mu_t <= mu_t_max (converged
-    points with -u > 0): {B: {"speed": fit, "power": fit}} with fits from :func:`derived.powerlaw_fit`."""
-    cube = only(cube, keep=("B", "mu_t"))
-    out = {}
-    for b in values(cube, "B"):
-        part = cube.sel(B=b)
-        mu_t = values(part, "mu_t")
-        ok = converged(part).values & (mu_t >= mu_t_min) & (mu_t <= mu_t_max * (1 + 1e-9))
-        out[float(b)] = {
-            "speed": powerlaw_fit(mu_t[ok], part["speed"].values[ok]),
-            "power": powerlaw_fit(mu_t[ok], part["mean_power"].values[ok]),
-        }
-    return out
-
-
 #: the mu_t range of the protocol under which the paper's exponents were reproduced (docs/protocol.md)
-PROTOCOL_MU_T_RANGE = (100.0, 1000.0)
+PROTOCOL_MU_T_RANGE = paper.SCALING_MU_T_RANGE
 
 
 def _scaling_row(axes, cube: xr.Dataset, mu_t_min: float, mu_t_range: tuple[float, float], label: str):
@@ -198,7 +191,7 @@ def _scaling_row(axes, cube: xr.Dataset, mu_t_min: float, mu_t_range: tuple[floa
     wide = scaling_fits(cube, mu_t_min)
     narrow = scaling_fits(cube, *mu_t_range)
     mu_t = values(cube, "mu_t")
-    for col, (variable, key, paper, ylabel) in enumerate(
+    for col, (variable, key, slope, ylabel) in enumerate(
         (
             ("speed", "speed", PAPER_SPEED_EXPONENT, r"$\log_{10}(-\bar u)$"),
             ("mean_power", "power", PAPER_POWER_EXPONENT, r"$\log_{10}\bar P$"),
@@ -224,7 +217,7 @@ def _scaling_row(axes, cube: xr.Dataset, mu_t_min: float, mu_t_range: tuple[floa
         if top and mu_t.size > 1:
             lx = np.log10(np.array([max(mu_t.min(), mu_t_min), mu_t.max()]))
             ax.plot(
-                lx, max(top) + 0.15 + paper * (lx - lx[-1]), "--", color="0.3", label=f"paper: {paper:.3g}"
+                lx, max(top) + 0.15 + slope * (lx - lx[-1]), "--", color="0.3", label=f"paper: {slope:.3g}"
             )
         ax.axvspan(*np.log10(mu_t_range), color="0.93", zorder=0)
         shaded = f"[{fmt(mu_t_range[0])}, {fmt(mu_t_range[1])}]"
@@ -266,56 +259,6 @@ def plot_mutscaling(
     return fig
 
 
-def boundary_layer_curves(cube: xr.Dataset, phase_index: int = 0) -> list[dict]:
-    """For each mu_t: x - X0, d_x y and d_x^4 y along the body at one phase of the stored period (default
-    the first, t = integer), from the shape at the arclength nodes (``analysis.shape_derivatives``).
-    Points whose body turns vertical (y not a function of x) are left out."""
-    cube = only(cube, keep=("mu_t",))
-    curves = []
-    ok = converged(cube)
-    s = values(cube, "s")
-    for mu_t in values(cube, "mu_t"):
-        if not bool(ok.sel(mu_t=mu_t)):
-            continue
-        point = cube.sel(mu_t=mu_t)
-        sx = np.asarray(point["shape_x"].isel(phase=phase_index).values, dtype=float)
-        sy = np.asarray(point["shape_y"].isel(phase=phase_index).values, dtype=float)
-        try:
-            d = x_derivatives(s, sx, sy)
-        except ValueError:
-            continue
-        curves.append(dict(mu_t=float(mu_t), x=sx - sx[0], dydx=d[1], d4y=d[4]))
-    return curves
-
-
-def boundary_layer_fits(curves: list[dict], xi_max: float = 2.0, interior: float = 0.25) -> dict:
-    """Numbers for the boundary-layer claims: exponents of rms d_x y and of |d_x^4 y| near x = 0 against
-    mu_t, and the collapse spread of the rescaled curves on xi = x mu_t^(1/3) in [0, xi_max] against the
-    spread of the raw curves on the same x range (smaller is better collapse)."""
-    mu_t = np.array([c["mu_t"] for c in curves])
-    slope_rms = np.array([np.sqrt(np.mean(c["dydx"] ** 2)) for c in curves])
-    fourth = []
-    for c in curves:
-        near = c["x"] <= interior * max(c["x"].max(), 1e-12)
-        fourth.append(np.max(np.abs(c["d4y"][near])) if near.any() else np.nan)
-    xi_top = min([xi_max] + [c["x"].max() * c["mu_t"] ** (1 / 3) for c in curves]) if curves else xi_max
-    scaled_1 = [(c["x"] * c["mu_t"] ** (1 / 3), c["dydx"] * c["mu_t"] ** 0.25) for c in curves]
-    scaled_4 = [(c["x"] * c["mu_t"] ** (1 / 3), c["d4y"] * c["mu_t"] ** -0.75) for c in curves]
-    # the raw curves over the physical x range the scaled window covers at the smallest mu_t
-    x_top = min([1.0] + [c["x"].max() for c in curves]) if curves else 1.0
-    if curves:
-        x_top = min(x_top, xi_top / mu_t.min() ** (1 / 3))
-    raw_1 = [(c["x"], c["dydx"]) for c in curves]
-    return {
-        "slope_exponent": powerlaw_fit(mu_t, slope_rms),
-        "fourth_exponent": powerlaw_fit(mu_t, np.array(fourth)),
-        "collapse_slope_scaled": collapse_spread(scaled_1, xi_top),
-        "collapse_fourth_scaled": collapse_spread(scaled_4, xi_top),
-        "collapse_slope_raw": collapse_spread(raw_1, x_top),
-        "xi_max": float(xi_top),
-    }
-
-
 @styled
 def plot_boundarylayer(cube: xr.Dataset, phase_index: int = 0, xi_max: float = 6.0) -> Figure:
     """fig:boundarylayer: (a) d_x y vs x; (b) d_x y mu_t^(1/4) vs x mu_t^(1/3); (c) d_x^4 y mu_t^(-3/4)
@@ -324,12 +267,12 @@ def plot_boundarylayer(cube: xr.Dataset, phase_index: int = 0, xi_max: float = 6
     fig, axes = new_figure(1, 3, (8.4, 3.0))
     for k, c in enumerate(curves):
         color = f"C{k % 8}"
-        xi = c["x"] * c["mu_t"] ** (1 / 3)
+        xi = c["x"] * c["mu_t"] ** LAYER_X_SCALE
         label = rf"$\mu_t = {fmt(c['mu_t'])}$"
         axes[0, 0].plot(c["x"], c["dydx"], color=color, label=label)
         keep = xi <= xi_max
-        axes[0, 1].plot(xi[keep], c["dydx"][keep] * c["mu_t"] ** 0.25, color=color)
-        axes[0, 2].plot(xi[keep], c["d4y"][keep] * c["mu_t"] ** -0.75, color=color)
+        axes[0, 1].plot(xi[keep], c["dydx"][keep] * c["mu_t"] ** LAYER_SLOPE_SCALE, color=color)
+        axes[0, 2].plot(xi[keep], c["d4y"][keep] * c["mu_t"] ** LAYER_FOURTH_SCALE, color=color)
     if not curves:
         for ax in axes.flat:
             no_data(ax)

@@ -9,62 +9,10 @@ import xarray as xr
 from matplotlib.figure import Figure
 
 from foilsweep import linear
+from foilsweep.analysis.cubes import linear_solution, tip_series
+from foilsweep.analysis.derived import amplitude_spectrum
 
-from ._common import LABELS, converged, fmt, log_axes, new_figure, panel_label, styled
-from .derived import amplitude_spectrum
-
-
-def linear_solution(A: float, B: float, initial: str = "paper") -> linear.LinearCantilever:
-    """The Appendix B solution for heave amplitude A, rigidity B and initial state "paper" or "periodic"."""
-    if initial == "paper":
-        y0, y_t0 = linear.paper_initial_state(A)
-    elif initial == "periodic":
-        y0, y_t0 = linear.periodic_initial_state(A, B)
-    else:
-        raise ValueError(f"initial must be 'paper' or 'periodic' for a linear comparison, got {initial!r}")
-    return linear.LinearCantilever(A, B, y0, y_t0)
-
-
-def tip_series(source: xr.Dataset) -> list[dict]:
-    """Free-end y(t) runs from a trajectory (``y(t, s)``, attributes A, B, initial) or from a cube with
-    ``tip_y`` (one run per grid point; t = periods - window + sample). Each run: dict(t, y, A, B, mu,
-    initial)."""
-    if "tip_y" not in source:
-        t = np.asarray(source["t"].values, dtype=float)
-        y = np.asarray(source["y"].isel(s=-1).values, dtype=float)
-        attrs = source.attrs
-        return [
-            dict(
-                t=t,
-                y=y,
-                A=float(attrs["A"]),
-                B=float(attrs["B"]),
-                mu=float(attrs.get("mu_t", 0.0)),
-                initial=attrs.get("initial", "paper"),
-            )
-        ]
-    offset = float(source.attrs.get("periods", 0)) - float(source.attrs.get("window", 0))
-    t = offset + np.asarray(source["sample"].values, dtype=float)
-    runs = []
-    stacked = source["tip_y"].stack(point=[d for d in source["tip_y"].dims if d != "sample"])
-    ok = converged(source).stack(point=list(stacked.indexes["point"].names))
-    for k in range(stacked.sizes["point"]):
-        if not bool(ok.isel(point=k)):
-            continue
-        one = stacked.isel(point=k)
-        y = np.asarray(one.values, dtype=float)
-        keep = np.isfinite(y)
-        runs.append(
-            dict(
-                t=t[keep],
-                y=y[keep],
-                A=float(one["A"].values),
-                B=float(one["B"].values),
-                mu=float(one["mu_t"].values),
-                initial=source.attrs.get("initial", "paper"),
-            )
-        )
-    return runs
+from ._common import LABELS, fmt, log_axes, new_figure, panel_label, styled
 
 
 @styled
