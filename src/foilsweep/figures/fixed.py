@@ -108,22 +108,31 @@ def _periodicity_diagram(
     return fig
 
 
+#: what the two periodicity diagrams differ in: the swept axis, the fixed parameter, the caption's states
+_PERIODICITY_DIAGRAMS = {
+    "periodiag": ("B", "A", PERIODIAG_STATES),
+    "periodiagA": ("A", "B", PERIODIAGA_STATES),
+}
+
+
+def _plot_periodicity(label: str, cube: xr.Dataset, split: float) -> Figure:
+    xdim, fixed_dim, states = _PERIODICITY_DIAGRAMS[label]
+    value = float(cube[fixed_dim].values.flat[0])
+    fig = _periodicity_diagram(cube, xdim, {}, states, split, LABELS[xdim])
+    fig.suptitle(rf"Periodicity, ${fixed_dim} = {fmt(value)}$, {_run_note(cube)}", fontsize=9)
+    return fig
+
+
 @styled
 def plot_periodiag(cube: xr.Dataset, split: float = 1.0) -> Figure:
     """fig:periodiag: state after the run on the (B, mu) plane at fixed A; (a) mu < split, (b) mu >= split."""
-    A = float(cube["A"].values.flat[0])
-    fig = _periodicity_diagram(cube, "B", {}, PERIODIAG_STATES, split, LABELS["B"])
-    fig.suptitle(rf"Periodicity, $A = {fmt(A)}$, {_run_note(cube)}", fontsize=9)
-    return fig
+    return _plot_periodicity("periodiag", cube, split)
 
 
 @styled
 def plot_periodiagA(cube: xr.Dataset, split: float = 1.0) -> Figure:
     """fig:periodiagA: state after the run on the (A, mu) plane at fixed B; two mu ranges."""
-    B = float(cube["B"].values.flat[0])
-    fig = _periodicity_diagram(cube, "A", {}, PERIODIAGA_STATES, split, LABELS["A"])
-    fig.suptitle(rf"Periodicity, $B = {fmt(B)}$, {_run_note(cube)}", fontsize=9)
-    return fig
+    return _plot_periodicity("periodiagA", cube, split)
 
 
 def _run_note(cube: xr.Dataset) -> str:
