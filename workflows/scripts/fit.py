@@ -3,7 +3,9 @@
 Usage: fit.py NAME key=CUBE ... --out results/fits/NAME.json [--options JSON]
 
 Every quantity carries the paper's value and how it is compared (``within`` a tolerance, ``below`` or
-``above`` it), so the report only has to print and mark. Nothing here is tuned to reach the paper's numbers.
+``above`` it), so the report only has to print and mark. The values, tolerances and the paper's words come
+from :mod:`foilsweep.analysis.paper`, the reductions of cubes from :mod:`foilsweep.analysis.cubes`; nothing
+here draws. Nothing here is tuned to reach the paper's numbers.
 """
 
 from __future__ import annotations
@@ -17,17 +19,23 @@ import numpy as np
 
 import foilsweep
 from foilsweep import linear
-from foilsweep.figures import (
+from foilsweep.analysis import paper
+from foilsweep.analysis.cubes import (
     boundary_layer_curves,
     boundary_layer_fits,
+    branch_names,
+    by_branch,
+    converged,
+    fmt,
     linear_solution,
+    only,
+    point_state,
     scaling_fits,
+    state_label,
     tip_series,
+    values,
 )
-from foilsweep.figures._common import branch_names, by_branch, converged, fmt, only, state_label, values
-from foilsweep.figures.derived import log_peaks, nearest_peak
-from foilsweep.figures.fixed import PAPER_ORBIT_STATES
-from foilsweep.figures.free import PROTOCOL_MU_T_RANGE
+from foilsweep.analysis.derived import log_peaks, nearest_peak
 
 
 def quantity(
@@ -57,9 +65,7 @@ def fit_lincomp(cube, options) -> list[dict]:
             "lincomp.max_error",
             "max |y(1,t) - y_linear(1,t)| / max |y_linear| over the run",
             error,
-            paper=0.03,
-            check="below",
-            paper_text="agrees with the linear solution (about 1 % nonlinear departure at A = 0.01)",
+            **paper.LINCOMP_ERROR.comparison(),
         )
     ]
 
@@ -69,27 +75,22 @@ def fit_periodorbit(cube, options) -> list[dict]:
     cube = only(cube, keep=("B",))
     ok = converged(cube)
     matches, compared, listing = 0, 0, []
+    states = paper.ORBIT_STATES
     for b in values(cube, "B"):
-        paper = PAPER_ORBIT_STATES.get(min(PAPER_ORBIT_STATES, key=lambda v: abs(v - b)))
-        if paper is None or not bool(ok.sel(B=b)):
+        theirs = states.get(min(states, key=lambda v: abs(v - b)))
+        if theirs is None or not bool(ok.sel(B=b)):
             listing.append(f"B={fmt(b)}: failed")
             continue
-        point = cube.sel(B=b)
-        period = int(point["period"].values)
-        ours = (period, bool(point["symmetric"].values) if period > 0 else None)
+        ours = point_state(cube.sel(B=b))
         compared += 1
-        matches += int(state_label(*ours) == state_label(*paper))
-        listing.append(f"B={fmt(b)}: {state_label(*ours)} (paper {state_label(*paper)})")
+        matches += int(state_label(*ours) == state_label(*theirs))
+        listing.append(f"B={fmt(b)}: {state_label(*ours)} (paper {state_label(*theirs)})")
     return [
         quantity(
             "periodorbit.matching_states",
             f"B values whose state matches the paper's (of {compared})",
             matches,
-            paper=float(len(PAPER_ORBIT_STATES)),
-            check="within",
-            tolerance=0.5,
-            paper_text="sym P1, asym P1, asym P13, asym P10, asym P5, sym P1, sym P3, non-periodic, "
-            "sym P9, non-periodic",
+            **paper.ORBIT_MATCHES.comparison(),
             note="; ".join(listing),
         )
     ]
@@ -124,10 +125,7 @@ def fit_resonance(cube, options) -> list[dict]:
                     f"resonance.mu{fmt(mu)}.mode{i}",
                     f"resonant B, mode {i}, mu = {fmt(mu)}",
                     peak["B"],
-                    paper=float(target),
-                    check="within_relative",
-                    tolerance=0.3,
-                    paper_text=f"near the linear B_{i} = 4 pi^2 / omega_{i}^4 = {target:.4g}",
+                    **paper.resonance_B(i, target).comparison(),
                     note=note,
                 )
             )
@@ -143,9 +141,7 @@ def fit_resonance(cube, options) -> list[dict]:
                             f"resonance.shift.mode{i}",
                             f"B_peak(mu={fmt(hi)}) / B_peak(mu={fmt(lo)}), mode {i}",
                             ratio,
-                            paper=1.05,
-                            check="below",
-                            paper_text="the first resonance does not shift right with mu",
+                            **paper.FIRST_RESONANCE_SHIFT.comparison(),
                         )
                     )
                 else:
@@ -154,9 +150,7 @@ def fit_resonance(cube, options) -> list[dict]:
                             f"resonance.shift.mode{i}",
                             f"B_peak(mu={fmt(hi)}) / B_peak(mu={fmt(lo)}), mode {i}",
                             ratio,
-                            paper=1.0,
-                            check="above",
-                            paper_text="higher resonances shift right as mu grows",
+                            **paper.HIGHER_RESONANCE_SHIFT.comparison(),
                         )
                     )
     return out
@@ -190,9 +184,7 @@ def fit_bistability(cube, options) -> list[dict]:
                 f"bistability.A{fmt(a)}.width",
                 f"width in B of the two-branch band, A = {fmt(a)}",
                 width,
-                paper=0.0,
-                check="above",
-                paper_text="bistability near B = 3 for A >= 0.3",
+                **paper.BISTABLE_WIDTH.comparison(),
             )
         )
         if np.isfinite(centre):
@@ -201,10 +193,7 @@ def fit_bistability(cube, options) -> list[dict]:
                     f"bistability.A{fmt(a)}.centre",
                     f"centre of the band, A = {fmt(a)}",
                     centre,
-                    paper=3.0,
-                    check="within",
-                    tolerance=0.5,
-                    paper_text="near B = 3",
+                    **paper.BISTABLE_CENTRE.comparison(),
                 )
             )
     if len(widths) > 1:
@@ -215,9 +204,7 @@ def fit_bistability(cube, options) -> list[dict]:
                 "bistability.width_ratio",
                 f"band width at A = {fmt(hi)} / at A = {fmt(lo)}",
                 ratio if np.isfinite(ratio) else float("nan"),
-                paper=1.0,
-                check="above",
-                paper_text="the bistable band widens as A grows",
+                **paper.BISTABLE_WIDENING.comparison(),
             )
         )
     return out
@@ -232,34 +219,31 @@ def fit_swimming(cube, options) -> list[dict]:
         ok = converged(part).values
         power = np.where(ok, part["mean_power"].values, np.nan)
         speed = np.where(ok, part["speed"].values, np.nan)
-        if mu_t < 5:
+        if mu_t < paper.SMALL_MU_T.value:
             peak = log_peaks(B, power)
-            near = nearest_peak(peak, 2.0, factor=3.0) or peak[0]
+            near = (
+                nearest_peak(peak, paper.POWER_PEAK_B.value, factor=paper.POWER_PEAK_SEARCH_FACTOR) or peak[0]
+            )
             out.append(
                 quantity(
                     f"swimming.mu_t{fmt(mu_t)}.power_peak_B",
                     f"B of the power peak, mu_t = {fmt(mu_t)}",
                     near["B"],
-                    paper=2.0,
-                    check="within_relative",
-                    tolerance=0.35,
-                    paper_text="a resonant power peak near B = 2 for mu_t < 5",
+                    **paper.POWER_PEAK_B.comparison(),
                     note="grid edge" if near["edge"] else None,
                 )
             )
         if np.isfinite(speed).any():
             # no check of the paper's "about 0.1 body lengths per period": it is said of mu_f and mu_t
             # both of order 1 (a real snake), not of these mu_f = 0.01 curves
-            if mu_t >= 10 and B.size > 2:
+            if mu_t >= paper.LARGE_MU_T and B.size > 2:
                 ratio = speed[np.argmax(B)] / np.nanmax(speed)
                 out.append(
                     quantity(
                         f"swimming.mu_t{fmt(mu_t)}.large_B_speed_ratio",
                         f"-u at the largest B / largest -u, mu_t = {fmt(mu_t)}",
                         ratio,
-                        paper=0.5,
-                        check="below",
-                        paper_text="-u -> 0 as B -> infinity",
+                        **paper.LARGE_B_SPEED.comparison(),
                     )
                 )
     return out
@@ -267,9 +251,9 @@ def fit_swimming(cube, options) -> list[dict]:
 
 def fit_scaling(cube, options, short=None) -> list[dict]:
     """The mu_t exponents on every protocol side by side: the long and the short run, each fitted over
-    mu_t >= mu_t_min and over PROTOCOL_MU_T_RANGE (where docs/protocol.md found the paper's 1/4)."""
+    mu_t >= mu_t_min and over paper.SCALING_MU_T_RANGE (where docs/protocol.md found the paper's 1/4)."""
     mu_t_min = float(options.get("mu_t_min", 10.0))
-    lo, hi = PROTOCOL_MU_T_RANGE
+    lo, hi = paper.SCALING_MU_T_RANGE
     runs = [("", cube)] + ([("_short", short)] if short is not None else [])
     out = []
     for suffix, c in runs:
@@ -279,10 +263,7 @@ def fit_scaling(cube, options, short=None) -> list[dict]:
             ("_range", scaling_fits(c, mu_t_min=lo, mu_t_max=hi), f"{fmt(lo)} <= mu_t <= {fmt(hi)}"),
         ):
             for b, fit in fits.items():
-                for key, paper, text in (
-                    ("speed", 0.25, "-u ~ mu_t^(1/4)"),
-                    ("power", 5 / 12, "P ~ mu_t^(5/12)"),
-                ):
+                for key, claim in (("speed", paper.SPEED_EXPONENT), ("power", paper.POWER_EXPONENT)):
                     f = fit[key]
                     if rng and f["points"] < 3:
                         continue  # too few mu_t in the range to fit (the ci grid); the wide fit stays
@@ -292,10 +273,7 @@ def fit_scaling(cube, options, short=None) -> list[dict]:
                             f"exponent of {key} vs mu_t, B = {fmt(b)}, {periods} periods, {where}",
                             f["exponent"],
                             interval=f["interval"],
-                            paper=paper,
-                            check="within",
-                            tolerance=0.05,
-                            paper_text=text,
+                            **claim.comparison(),
                             note=f"{f['points']} points; run of {periods} periods, last {window} analysed",
                         )
                     )
@@ -327,28 +305,20 @@ def fit_boundary_layer(cube, options) -> list[dict]:
             "exponent of rms d_x y vs mu_t",
             slope["exponent"],
             interval=slope["interval"],
-            paper=-0.25,
-            check="within",
-            tolerance=0.05,
-            paper_text="d_x y ~ mu_t^(-1/4)",
+            **paper.SLOPE_EXPONENT.comparison(),
         ),
         quantity(
             "boundary_layer.fourth_exponent",
             "exponent of max |d_x^4 y| near the leading edge vs mu_t",
             fourth["exponent"],
             interval=fourth["interval"],
-            paper=0.75,
-            check="within",
-            tolerance=0.1,
-            paper_text="d_x^4 y ~ mu_t^(3/4)",
+            **paper.FOURTH_EXPONENT.comparison(),
         ),
         quantity(
             "boundary_layer.collapse_ratio",
             "spread of d_x y mu_t^(1/4) on x mu_t^(1/3) / spread of raw d_x y",
             ratio,
-            paper=1.0,
-            check="below",
-            paper_text="the rescaled curves collapse (layer width ~ mu_t^(-1/3))",
+            **paper.COLLAPSE.comparison(),
             note=f"measured on x mu_t^(1/3) <= {numbers['xi_max']:.3g}",
         ),
         quantity(

@@ -46,18 +46,13 @@ def snakemake_invocations(log_dir: Path) -> list[dict]:
     return out
 
 
-def _count(values: np.ndarray, flag: int) -> int:
-    return int(np.sum(values == flag))
-
-
 def sweep_record(cube_path: str, config_path: str, benchmark: str | None) -> dict:
     import xarray as xr
 
-    from foilsweep.sweep.cube import CONVERGED, FAILED, NOT_SETTLED, PENDING, SETTLED
+    from foilsweep.analysis.cubes import settled_summary, status_counts
 
     cube = xr.open_zarr(cube_path)
-    status = np.asarray(cube["status"].values)
-    ok = status == CONVERGED
+    counts = status_counts(cube)
     record = {
         "cube": Path(cube_path).name,
         "config": config_path,
@@ -68,21 +63,19 @@ def sweep_record(cube_path: str, config_path: str, benchmark: str | None) -> dic
         "created": cube.attrs.get("history", ""),
         "protocol": cube.attrs.get("protocol", ""),
         "numerics": json.loads(cube.attrs.get("numerics", "{}")),
-        "points": int(status.size),
-        "converged": _count(status, CONVERGED),
-        "failed": _count(status, FAILED),
-        "pending": _count(status, PENDING),
+        "points": int(cube["status"].size),
+        "converged": counts["converged"],
+        "failed": counts["failed"],
+        "pending": counts["pending"],
         "simulation_core_seconds": float(np.nansum(cube["wall_time"].values)),
         "job_wall_seconds": _job_seconds([benchmark]).get(Path(benchmark).stem, (math.nan,))[0]
         if benchmark
         else math.nan,
     }
-    if "settled" in cube:
-        settled = np.asarray(cube["settled"].values)[ok]
-        record["settled"] = _count(settled, SETTLED)
-        record["not_settled"] = _count(settled, NOT_SETTLED)
-        record["periods_run"] = float(np.nansum(np.asarray(cube["periods_run"].values)[ok]))
-        record["periods_cap"] = float(int(np.sum(ok)) * float(cube.attrs.get("periods", math.nan)))
+    settled = settled_summary(cube)
+    if settled is not None:
+        for key in ("settled", "not_settled", "periods_run", "periods_cap"):
+            record[key] = settled[key]
     return record
 
 

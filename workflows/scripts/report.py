@@ -68,31 +68,31 @@ def _interval_cell(q: dict) -> str:
 def _cube_summary(path: str) -> dict:
     import xarray as xr
 
+    from foilsweep.analysis.cubes import status_counts
+
     cube = xr.open_zarr(path)
-    status = np.asarray(cube["status"].values)
+    counts = status_counts(cube)
     wall = float(np.nansum(cube["wall_time"].values)) if "wall_time" in cube else float("nan")
     return dict(
         name=Path(path).stem,
-        points=int(status.size),
-        converged=int(np.sum(status == 1)),
-        failed=int(np.sum(status == 2)),
+        points=int(cube["status"].size),
+        converged=counts["converged"],
+        failed=counts["failed"],
         protocol=cube.attrs.get("protocol", ""),
         numerics=cube.attrs.get("numerics", ""),
         wall=wall,
-        settled=_settled_cell(cube, status),
+        settled=_settled_cell(cube),
     )
 
 
-def _settled_cell(cube, status: np.ndarray) -> str:
+def _settled_cell(cube) -> str:
     """ "settled / judged (mean periods run)" over the converged points, "-" for a cube without the flag."""
-    if "settled" not in cube:
+    from foilsweep.analysis.cubes import settled_summary
+
+    summary = settled_summary(cube)
+    if summary is None:
         return "-"
-    ok = status == 1
-    flags = np.asarray(cube["settled"].values)[ok]
-    judged = int(np.sum(flags != 2))
-    run = np.asarray(cube["periods_run"].values)[ok]
-    mean_run = float(np.nanmean(run)) if run.size else float("nan")
-    return f"{int(np.sum(flags == 1))} / {judged} ({mean_run:.0f} periods)"
+    return f"{summary['settled']} / {summary['judged']} ({summary['mean_periods_run']:.0f} periods)"
 
 
 def _job_seconds(paths: list[str]) -> dict[str, tuple[float, float]]:
