@@ -151,6 +151,55 @@ def test_paths_cover_every_figure_sweep_and_claim():
     assert paths.figure("periodiag", "png") == "results/figures/periodiag.png"
 
 
+def _package_file(module) -> str:
+    """A module's file as a path inside the foilsweep package (figures/fixed.py)."""
+    import foilsweep
+
+    return Path(module.__file__).relative_to(Path(foilsweep.__file__).parent).as_posix()
+
+
+def test_each_figure_rule_has_its_plotting_code_among_its_inputs():
+    """paths.figure_code(label) are the figure rule's code inputs: the plotting function's module, and every
+    module of foilsweep.figures / foilsweep.analysis it draws with, must be among them, or an edit there
+    would not redraw the figure."""
+    import importlib
+    import inspect
+
+    import foilsweep
+    from foilsweep import figures
+
+    package = Path(foilsweep.__file__).parent
+    assert set(paths.FIGURE_CODE) == set(figures.FIGURES)
+    for label, function in figures.FIGURES.items():
+        inputs = paths.figure_code(label)
+        assert all((package / p).exists() for p in inputs), (label, inputs)
+        module = importlib.import_module(inspect.unwrap(function).__module__)
+        assert _package_file(module) in inputs, (label, _package_file(module), inputs)
+        used = {getattr(v, "__module__", None) for v in vars(module).values() if callable(v)}
+        used |= {v.__name__ for v in vars(module).values() if inspect.ismodule(v)}
+        tracked = ("foilsweep.figures", "foilsweep.analysis.cubes", "foilsweep.analysis.derived")
+        for name in sorted(n for n in used if n and n.startswith(tracked)):
+            assert _package_file(importlib.import_module(name)) in inputs, (label, name)
+    # one figure's module is not an input of the others: editing it redraws only its own figures
+    assert "figures/free.py" not in paths.figure_code("periodiag")
+
+
+def test_fit_script_reads_cubes_through_the_analysis_layer_and_the_paper_module():
+    """fit.py imports nothing from foilsweep.figures, and types no paper value or tolerance itself."""
+    import ast
+
+    tree = ast.parse((ROOT / "workflows" / "scripts" / "fit.py").read_text())
+    imported = [n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module]
+    imported += [a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names]
+    assert not [m for m in imported if m.startswith("foilsweep.figures")], imported
+    for call in ast.walk(tree):
+        if isinstance(call, ast.Call) and getattr(call.func, "id", None) == "quantity":
+            typed = [k.arg for k in call.keywords if k.arg in ("paper", "check", "tolerance", "paper_text")]
+            assert not typed, (call.lineno, typed)
+    for module in ("analysis/cubes.py", "analysis/derived.py", "analysis/paper.py"):
+        assert module in paths.FIT_CODE
+
+
 def copy_workflow(target: Path) -> Path:
     """A copy of the workflow's files (not results/ or .snakemake/) to run in isolation."""
     shutil.copy(ROOT / "Snakefile", target / "Snakefile")

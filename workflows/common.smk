@@ -101,15 +101,22 @@ if config["cost"]["print"]:
               f"n={_p['numerics']['n']:<4d} {core_seconds(_s):9.0f} core-s", file=sys.stderr)
 
 
-def _figure_code():
-    """The figure package's sources and style: inputs of the figure and fit rules, so a change re-draws."""
+def _package_dir():
     import importlib.util
 
-    package = Path(importlib.util.find_spec("foilsweep").origin).parent / "figures"
-    return sorted(str(p) for p in package.glob("*.py")) + [str(package / "foilsweep.mplstyle")]
+    return Path(importlib.util.find_spec("foilsweep").origin).parent
 
 
-FIGURE_CODE = _figure_code()
+PACKAGE_DIR = _package_dir()
+
+
+def figure_code(wildcards):
+    """The figure's own module(s) and the shared figure and cube-analysis code (paths.figure_code): inputs
+    of its rule, so editing one figure's module re-draws only the figures drawn there."""
+    return [str(PACKAGE_DIR / p) for p in paths.figure_code(wildcards.label)]
+
+
+FIT_CODE = [str(PACKAGE_DIR / p) for p in paths.FIT_CODE]
 
 
 def figure_files():

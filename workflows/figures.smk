@@ -9,7 +9,7 @@ def _figure_inputs(wildcards):
 rule figure:
     input:
         unpack(_figure_inputs),
-        code=FIGURE_CODE,
+        code=figure_code,
         script=f"{SCRIPTS}/figure.py",
     output:
         pdf=paths.figure("{label}", "pdf"),

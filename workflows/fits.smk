@@ -4,7 +4,7 @@
 rule fit:
     input:
         unpack(lambda wildcards: {k: paths.cube(v) for k, v in paths.FIT_INPUTS[wildcards.fit].items()}),
-        code=FIGURE_CODE,
+        code=FIT_CODE,
         script=f"{SCRIPTS}/fit.py",
     output:
         paths.fit("{fit}"),

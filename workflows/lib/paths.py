@@ -73,6 +73,45 @@ FIGURE_INPUTS: dict[str, dict[str, str | list[str]]] = {
     "SwimModeA": {"cube": "swim_modes_A"},
 }
 
+# The code behind each figure, as paths inside the foilsweep package: the figure rule's code inputs, so
+# editing one figure's module redraws only the figures drawn there. FIGURE_CODE holds the module of each
+# label's plotting function; SHARED_FIGURE_CODE what every figure uses (the registry, the drawing helpers,
+# the style, and the analysis of cubes, with the paper's values). tests/test_workflow.py checks that every
+# plotting function, and every figures module it draws with, is among its label's inputs.
+SHARED_FIGURE_CODE = (
+    "figures/__init__.py",
+    "figures/_common.py",
+    "figures/foilsweep.mplstyle",
+    "analysis/cubes.py",
+    "analysis/derived.py",
+    "analysis/paper.py",
+)
+FIGURE_CODE: dict[str, tuple[str, ...]] = {
+    "lincomp": ("figures/linear_comparison.py",),
+    "lmcompA": ("figures/linear_comparison.py",),
+    "periodiag": ("figures/fixed.py",),
+    "FreqMu1A0.3": ("figures/fixed.py",),
+    "periodorbit": ("figures/fixed.py",),
+    "periodiagA": ("figures/fixed.py",),
+    "resonancemu": ("figures/fixed.py",),
+    "resonanceA": ("figures/fixed.py",),
+    "SwimBvsMut": ("figures/free.py",),
+    "SwimMode": ("figures/free.py",),
+    "mutscaling": ("figures/free.py",),
+    "boundarylayer": ("figures/free.py",),
+    "SwimBvsA": ("figures/free.py",),
+    "SwimModeA": ("figures/free.py",),
+}
+# The code behind every fit (workflows/scripts/fit.py reads cubes only through these; it imports nothing
+# from foilsweep.figures).
+FIT_CODE = ("analysis/cubes.py", "analysis/derived.py", "analysis/paper.py")
+
+
+def figure_code(label: str) -> list[str]:
+    """A figure's code inputs inside the package: its own module(s) and the shared ones."""
+    return list(FIGURE_CODE[label]) + list(SHARED_FIGURE_CODE)
+
+
 # Fit name -> keyword -> cube. Each fit writes fit(name) with the numbers the report compares to the paper.
 FIT_INPUTS: dict[str, dict[str, str]] = {
     "lincomp": {"cube": "lincomp"},
