@@ -7,6 +7,8 @@ import xarray as xr
 from matplotlib.figure import Figure
 
 from foilsweep import linear
+from foilsweep.analysis import paper
+from foilsweep.analysis.cubes import point_state, settled_summary
 
 from ._common import (
     BRANCH_LINESTYLE,
@@ -31,19 +33,8 @@ from ._common import (
     values,
 )
 
-# fig:periodorbit and fig:FreqMu1A0.3: the state the paper reports at each B (A = 0.3, mu = 1).
-PAPER_ORBIT_STATES = {
-    0.6: (1, True),
-    0.5: (1, False),
-    0.48: (13, False),
-    0.45: (10, False),
-    0.4: (5, False),
-    0.35: (1, True),
-    0.33: (3, True),
-    0.31: (0, None),
-    0.3: (9, True),
-    0.2: (0, None),
-}
+# fig:periodorbit and fig:FreqMu1A0.3: the state the paper reports at each B (A = 0.3, mu = 1)
+PAPER_ORBIT_STATES = paper.ORBIT_STATES
 
 
 def _state_scatter(ax, cube: xr.Dataset, xdim: str, ydim: str) -> tuple[list, bool]:
@@ -117,22 +108,31 @@ def _periodicity_diagram(
     return fig
 
 
+#: what the two periodicity diagrams differ in: the swept axis, the fixed parameter, the caption's states
+_PERIODICITY_DIAGRAMS = {
+    "periodiag": ("B", "A", PERIODIAG_STATES),
+    "periodiagA": ("A", "B", PERIODIAGA_STATES),
+}
+
+
+def _plot_periodicity(label: str, cube: xr.Dataset, split: float) -> Figure:
+    xdim, fixed_dim, states = _PERIODICITY_DIAGRAMS[label]
+    value = float(cube[fixed_dim].values.flat[0])
+    fig = _periodicity_diagram(cube, xdim, {}, states, split, LABELS[xdim])
+    fig.suptitle(rf"Periodicity, ${fixed_dim} = {fmt(value)}$, {_run_note(cube)}", fontsize=9)
+    return fig
+
+
 @styled
 def plot_periodiag(cube: xr.Dataset, split: float = 1.0) -> Figure:
     """fig:periodiag: state after the run on the (B, mu) plane at fixed A; (a) mu < split, (b) mu >= split."""
-    A = float(cube["A"].values.flat[0])
-    fig = _periodicity_diagram(cube, "B", {}, PERIODIAG_STATES, split, LABELS["B"])
-    fig.suptitle(rf"Periodicity, $A = {fmt(A)}$, {_run_note(cube)}", fontsize=9)
-    return fig
+    return _plot_periodicity("periodiag", cube, split)
 
 
 @styled
 def plot_periodiagA(cube: xr.Dataset, split: float = 1.0) -> Figure:
     """fig:periodiagA: state after the run on the (A, mu) plane at fixed B; two mu ranges."""
-    B = float(cube["B"].values.flat[0])
-    fig = _periodicity_diagram(cube, "A", {}, PERIODIAGA_STATES, split, LABELS["A"])
-    fig.suptitle(rf"Periodicity, $B = {fmt(B)}$, {_run_note(cube)}", fontsize=9)
-    return fig
+    return _plot_periodicity("periodiagA", cube, split)
 
 
 def _run_note(cube: xr.Dataset) -> str:
@@ -156,11 +156,10 @@ def _run_note(cube: xr.Dataset) -> str:
 
 def _settled_share(cube: xr.Dataset) -> str:
     """ "k of m points" that stopped settled before the cap, or "" when none did (a fixed-length cube)."""
-    if "settled" not in cube or "periods_run" not in cube or "periods" not in cube.attrs:
+    summary = settled_summary(cube)
+    if not summary or not summary["stopped_early"]:
         return ""
-    ok = converged(cube).values
-    stopped = ok & (cube["settled"].values == 1) & (cube["periods_run"].values < float(cube.attrs["periods"]))
-    return f"{int(stopped.sum())} of {int(ok.sum())} points" if stopped.any() else ""
+    return f"{summary['stopped_early']} of {summary['converged']} points"
 
 
 @styled
@@ -219,11 +218,6 @@ def plot_FreqMu1A03(cube: xr.Dataset, f_max: float = 4.0) -> Figure:
     return fig
 
 
-def _point_state(point: xr.Dataset) -> tuple[int, bool | None]:
-    p = int(point["period"].values) if np.isfinite(point["period"].values) else 0
-    return (p, bool(point["symmetric"].values) if p > 0 else None)
-
-
 @styled
 def plot_periodorbit(cube: xr.Dataset) -> Figure:
     """fig:periodorbit: for each B (up to 10), snapshots of the foil and the free-end phase plot
@@ -236,15 +230,15 @@ def plot_periodorbit(cube: xr.Dataset) -> Figure:
         point = cube.sel(B=b)
         row, col = 2 * (k // 5), k % 5
         snap, phase = axes[row, col], axes[row + 1, col]
-        paper = min(PAPER_ORBIT_STATES, key=lambda v: abs(v - b))
-        paper_text = state_label(*PAPER_ORBIT_STATES[paper]) if abs(paper - b) < 1e-9 else "-"
+        nearest = min(PAPER_ORBIT_STATES, key=lambda v: abs(v - b))
+        paper_text = state_label(*PAPER_ORBIT_STATES[nearest]) if abs(nearest - b) < 1e-9 else "-"
         if not bool(ok.sel(B=b)):
             no_data(snap, "failed")
             no_data(phase, "failed")
         else:
             draw_shapes(snap, point["shape_x"].values, point["shape_y"].values)
             phase.plot(point["tip_y"].values, point["tip_y_t"].values, color="k", linewidth=0.5)
-            ours = state_label(*_point_state(point))
+            ours = state_label(*point_state(point))
             snap.set_title(
                 f"({chr(97 + k if k < 5 else 102 + k)}) $B={fmt(b)}$\n{ours} (paper: {paper_text})",
                 loc="left",
