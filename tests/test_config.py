@@ -15,7 +15,7 @@ from foilsweep.sweep.config import config_differences, config_fingerprint
 
 REPO = Path(__file__).resolve().parents[1]
 # Snakemake workflow profiles live in config/ too; they are not sweep configs.
-WORKFLOW_PROFILES = {"config/config.yaml", "config/paper.yaml", "config/ci.yaml", "config/paper_partial.yaml"}
+WORKFLOW_PROFILES = {"config/config.yaml", "config/paper.yaml", "config/ci.yaml"}
 
 MINIMAL = {
     "name": "resonance_mu",

@@ -110,15 +110,6 @@ def test_every_effective_sweep_config_is_valid(extra):
         assert validate_config(effective) == [], (extra, sweep)
 
 
-def test_the_partial_gallery_figure_list_is_a_valid_overlay_on_the_paper_profile():
-    config = merged("config/paper.yaml")
-    from snakemake.utils import update_config
-
-    update_config(config, load("config/paper_partial.yaml"))
-    validate(config)
-    assert config["profile"] == "paper" and set(config["figures"]) < set(paths.FIGURE_INPUTS)
-
-
 def test_paper_profile_runs_the_sweep_files_unchanged():
     config = merged("config/paper.yaml")
     for sweep in paths.all_sweeps():
