@@ -2,7 +2,7 @@
 
 from importlib import import_module
 
-__version__ = "0.1.0"
+from .metadata import VERSION as __version__  # from the installed metadata: typed once, in pyproject.toml
 
 __all__ = ["simulate", "ConvergenceError", "open_cube", "linear", "analysis", "__version__"]
 

@@ -15,6 +15,7 @@ import numpy as np
 import xarray as xr
 import zarr
 
+from ..metadata import REFERENCE, VERSION
 from .config import Grid, canonical_json, config_fingerprint
 
 __all__ = [
@@ -39,10 +40,7 @@ STATUS_MEANINGS = "pending converged failed"
 #: values of the ``settled`` flag variable
 NOT_SETTLED, SETTLED, NOT_JUDGED = 0, 1, 2
 SETTLED_MEANINGS = "not_settled settled not_judged"
-REFERENCES = (
-    "X. Wang and S. Alben, Dynamics and locomotion of flexible foils in a frictional environment, "
-    "Proc. R. Soc. A (2018)"
-)
+REFERENCES = REFERENCE  # the paper, typed once in foilsweep.metadata
 
 
 @dataclass(frozen=True)
@@ -220,17 +218,15 @@ def source_commit() -> str:
 
 
 def _attrs(config: dict, fingerprint: str) -> dict:
-    from foilsweep import __version__
-
     numerics = config["numerics"]
     now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
     attrs = {
         "title": config["description"] or f"foilsweep sweep {config['name']}",
-        "source": f"foilsweep {__version__}",
-        "history": f"{now} created by foilsweep {__version__} sweep {config['name']}",
+        "source": f"foilsweep {VERSION}",
+        "history": f"{now} created by foilsweep {VERSION} sweep {config['name']}",
         "references": REFERENCES,
         "Conventions": "CF-1.10",
-        "foilsweep_version": __version__,
+        "foilsweep_version": VERSION,
         "foilsweep_commit": source_commit(),
         "sweep_name": config["name"],
         "base": config["base"],
