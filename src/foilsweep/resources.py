@@ -6,7 +6,7 @@ import os
 import shutil
 from pathlib import Path
 
-__all__ = ["available_memory", "free_disk", "format_bytes"]
+__all__ = ["available_memory", "free_disk", "format_bytes", "trajectory_bytes"]
 
 
 def available_memory() -> int | None:
@@ -45,3 +45,16 @@ def format_bytes(n: float) -> str:
             return f"{n:.3g} {unit}" if unit != "B" else f"{int(n)} B"
         n /= 1024
     return f"{n:.3g} PiB"
+
+
+#: float64 values saved per node and per saved step (x, y, x_t, y_t, kappa, tension), and per saved step
+_FIELDS, _SCALARS_AND_INTS = 6, 16
+
+
+def trajectory_bytes(n: int, saved_steps: int, free: bool = True) -> int:
+    """Bytes a trajectory of ``saved_steps`` saved steps at ``n`` intervals needs in memory: the saved
+    arrays (allocated at once, and about as much again when reduced or copied) plus the solver's dense
+    m x m matrices (inverse Jacobian, finite-difference Jacobian, LAPACK work)."""
+    m = n + 1 if free else n
+    saved = saved_steps * (_FIELDS * (n + 1) + _SCALARS_AND_INTS) * 8
+    return int(2 * saved + 6 * m * m * 8)

@@ -7,8 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..numerics import trajectory_bytes
-from ..resources import available_memory, format_bytes, free_disk
+from ..resources import available_memory, format_bytes, free_disk, trajectory_bytes
 from ._errors import TooLargeError
 from .config import Grid
 from .cube import cube_variables, extra_coords
