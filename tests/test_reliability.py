@@ -451,11 +451,11 @@ def test_a_duplicate_yaml_key_is_refused(tmp_path):
 
 
 def test_an_old_cube_with_unsorted_axes_resumes_into_the_right_places(tmp_path, monkeypatch):
-    from foilsweep.sweep import config as config_module
+    from foilsweep.sweep import grid as grid_module
     from foilsweep.sweep.standin import expected_amplitude
 
     config = {**CONFIG, "grid": {"A": [0.2, 0.1], "B": [2.0, 0.5], "mu_t": [1.0]}}
-    monkeypatch.setattr(config_module, "axis_values", config_module._axis_values)  # as before sorting
+    monkeypatch.setattr(grid_module, "axis_values", grid_module._axis_values)  # as before sorting
     path, out = finished_cube(tmp_path, config)
     monkeypatch.undo()
     assert open_cube(out).A.values.tolist() == [0.2, 0.1]

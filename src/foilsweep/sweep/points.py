@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import base64
-import io
 import json
 import time
 import traceback
@@ -11,11 +9,12 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-import xarray as xr
 
 from ..errors import ConvergenceError
-from .config import Point
+from ..parameters import MIN_N, declared
+from ..restart import RestartState
 from .cube import CONVERGED, FAILED
+from .grid import Point
 
 __all__ = [
     "PointFunction",
@@ -24,6 +23,7 @@ __all__ = [
     "run_link",
     "run_single",
     "settle_options",
+    "simulate_arguments",
     "simulate_point",
     "warm_up",
 ]
@@ -51,62 +51,57 @@ def _initial_state(config: dict, A: float, B: float, n: int) -> dict:
     return {"kappa0": kappa0, "kappa_t0": kappa_t0}
 
 
-def restart_state(ds: xr.Dataset) -> xr.Dataset:
-    """The part of a trajectory that ``simulate(restart=...)`` needs: its ``restart_*`` state and attrs."""
-    return ds[[name for name in ds.data_vars if name.startswith("restart_")]]
-
-
 def encode_state(state) -> str:
-    """A continuation state as text for the cube's ``restart_state``: a Dataset as JSON metadata + base64
-    npz (no pickle), anything else as JSON; "" for None. The Dataset's ``history`` attribute is dropped so
-    that equal runs store equal states."""
+    """A continuation state as text for the cube's ``restart_state`` variable: a :class:`RestartState` (or
+    the Dataset it wraps) as :meth:`RestartState.encode` writes it, anything else (a stand-in point
+    function's state) as JSON; "" for None."""
     if state is None:
         return ""
-    if not isinstance(state, xr.Dataset):
-        return "json:" + json.dumps(state)
-    arrays = {name: np.asarray(var.values) for name, var in state.variables.items()}
-    meta = {
-        "dims": {name: list(var.dims) for name, var in state.variables.items()},
-        "coords": list(state.coords),
-        "attrs": {k: v for k, v in state.attrs.items() if k != "history"},
-    }
-    buffer = io.BytesIO()
-    np.savez(buffer, **arrays)
-    head = json.dumps(meta, default=lambda o: o.item() if hasattr(o, "item") else str(o))
-    return "npz:" + head + "\n" + base64.b64encode(buffer.getvalue()).decode("ascii")
+    if isinstance(state, RestartState):
+        return state.encode()
+    if hasattr(state, "data_vars"):  # an xarray.Dataset
+        return RestartState(state).encode()
+    return "json:" + json.dumps(state)
 
 
 def decode_state(text: str):
-    """Inverse of :func:`encode_state`."""
+    """Inverse of :func:`encode_state`: a :class:`RestartState` (or a stand-in's JSON state, or None)."""
     if not text:
         return None
     if text.startswith("json:"):
         return json.loads(text[5:])
-    head, _, body = text[4:].partition("\n")
-    meta = json.loads(head)
-    with np.load(io.BytesIO(base64.b64decode(body)), allow_pickle=False) as data:
-        arrays = {name: data[name] for name in meta["dims"]}
-    coords = {c: (meta["dims"][c], arrays[c]) for c in meta["coords"]}
-    variables = {n: (d, arrays[n]) for n, d in meta["dims"].items() if n not in coords}
-    return xr.Dataset(variables, coords=coords, attrs=meta["attrs"])
+    return RestartState.decode(text)
 
 
-def simulate_point(parameters: dict, config: dict, restart: xr.Dataset | None = None):
+def simulate_arguments(config: dict, values: dict, restart: bool = False) -> dict:
+    """The keyword arguments of :func:`foilsweep.simulate` for one point of a (normalised) sweep config:
+    ``values`` holds the point's grid parameters (A, B, mu_t, mu_f, ...), the config its top-level ones
+    (base, periods) and ``numerics``. Keys the config does not give are left to simulate's defaults; with
+    ``restart`` the ones a restart fixes (base, n, steps_per_period) are left out, since they come with the
+    state."""
+    out = {}
+    for p in declared():
+        if restart and p.on_restart == "match":
+            continue
+        where = values if p.where == "grid" else config if p.where == "top" else config.get("numerics", {})
+        if p.name in where:
+            out[p.name] = where[p.name]
+    return out
+
+
+def simulate_point(parameters: dict, config: dict, restart: RestartState | None = None):
     """The real point function: :func:`foilsweep.simulate` for ``config["periods"]``, then the reduction.
 
     A continuation step passes the previous point's state as ``restart`` (then ``initial`` is not used).
-    Returns ``(values, state)`` with ``state`` the restart part of the trajectory.
+    Returns ``(values, state)`` with ``state`` the :class:`RestartState` the trajectory ends in.
     """
     from foilsweep.simulate import simulate
 
     from .reduce import reduce_trajectory
 
-    numerics = dict(config["numerics"])
-    kwargs = dict(parameters, periods=config["periods"], save_every=numerics.pop("save_every"))
-    kwargs.update({k: v for k, v in numerics.items() if k in ("friction_eps", "tol")})
+    kwargs = simulate_arguments(config, parameters, restart=restart is not None)
     if restart is None:
-        kwargs.update(base=config["base"], n=numerics["n"], steps_per_period=numerics["steps_per_period"])
-        kwargs.update(_initial_state(config, parameters["A"], parameters["B"], numerics["n"]))
+        kwargs.update(_initial_state(config, parameters["A"], parameters["B"], config["numerics"]["n"]))
     ds = simulate(**kwargs, restart=restart, settle=settle_options(config))
     try:
         values = reduce_trajectory(ds, config)
@@ -114,7 +109,7 @@ def simulate_point(parameters: dict, config: dict, restart: xr.Dataset | None = 
         raise ReductionError(
             f"the simulation converged but its reduction failed: {_failure_message(exc)}"
         ) from exc
-    return values, restart_state(ds)
+    return values, RestartState.of(ds)
 
 
 def settle_options(config: dict) -> dict | None:
@@ -144,18 +139,13 @@ def warm_up(config: dict) -> float:
     from foilsweep.simulate import simulate
 
     start = time.perf_counter()
-    simulate(
-        A=0.05,
-        B=1.0,
-        mu_t=1.0,
-        mu_f=0.5,
-        base=config["base"],
-        periods=0.25,
-        n=8,
-        steps_per_period=16,
-        save_every=1,
-    )
+    simulate(**simulate_arguments({**config, **_WARM_UP}, _WARM_UP_POINT))
     return time.perf_counter() - start
+
+
+#: the tiny run that warms the kernels up: a quarter period at the smallest n, the config's other keys kept
+_WARM_UP = {"periods": 0.25, "numerics": {"n": MIN_N, "steps_per_period": 16, "save_every": 1}}
+_WARM_UP_POINT = {"A": 0.05, "B": 1.0, "mu_t": 1.0, "mu_f": 0.5}
 
 
 def _failure_message(exc: BaseException) -> str:

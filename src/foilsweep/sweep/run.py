@@ -114,13 +114,14 @@ def measure_seconds_per_step(config: dict, grid: Grid) -> float:
     """
     from foilsweep.simulate import simulate
 
+    from .points import simulate_arguments
+
     warm_up(config)
     point = grid.points[len(grid.points) // 2]
-    num = config["numerics"]
-    kwargs = {k: num[k] for k in ("n", "steps_per_period", "save_every", "friction_eps", "tol") if k in num}
+    kwargs = simulate_arguments({**config, "periods": 1}, point.parameters)
     start = time.perf_counter()
-    simulate(**point.parameters, base=config["base"], periods=1, **kwargs)
-    return (time.perf_counter() - start) / num["steps_per_period"]
+    simulate(**kwargs)
+    return (time.perf_counter() - start) / config["numerics"]["steps_per_period"]
 
 
 def plan_sweep(
