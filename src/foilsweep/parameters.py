@@ -2,8 +2,8 @@
 
 Each :class:`Parameter` says its name, type, default, bounds, meaning, units and where a sweep config holds
 it (a ``grid`` axis, a ``top``-level key or a key of ``numerics``). ``simulate`` checks its arguments with
-:func:`check_arguments`; the sweep validator, the config's JSON schema (``foilsweep.sweep.schema``) and the
-parameter tables of README.md and docs/sweeps.md (:func:`update_tables`) are made from the same
+:func:`check_arguments`; the sweep validator, the config's JSON schema (``foilsweep.sweep.config_schema``)
+and the parameter tables of README.md and docs/sweeps.md (:func:`update_tables`) are made from the same
 declaration. A new parameter is one line of :data:`PARAMETERS` (plus its use in ``simulate`` and the
 kernel).
 """
@@ -14,7 +14,7 @@ import math
 import numbers
 import re
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 __all__ = [
@@ -138,9 +138,9 @@ PARAMETERS: tuple[Parameter, ...] = (
               "ε = friction_eps · 2πA; 0 is the exact law", minimum=0.0),
     Parameter("tol", float, 1e-3, "numerics", "a step is accepted when the next quasi-Newton correction is "
               "below tol × (distance from the predictor)", minimum=0.0, exclusive_minimum=True),
-    Parameter("periods", float, 20, "top", "length of the run, per sweep point (per continuation step)",
-              minimum=0.0, exclusive_minimum=True, units="heave periods", required=True, config_type=int,
-              protocol=True),
+    Parameter("periods", float, 20, "top", "heave periods to simulate (in a sweep: per point, per "
+              "continuation step)", minimum=0.0, exclusive_minimum=True, units="heave periods", required=True,
+              config_type=int, protocol=True),
 )
 # fmt: on
 
@@ -288,6 +288,9 @@ def _is_int(value) -> bool:
 
 # ------------------------------------------------------------------------------------------ docs tables
 
+#: the documents whose parameter tables are written from the declaration (paths from the repo root)
+DOCUMENTS = ("README.md", "docs/sweeps.md")
+
 #: the header cell that marks each generated table: simulate()'s arguments, a sweep config's keys
 _TABLES = {"argument": "simulate", "key": "config"}
 
@@ -338,35 +341,38 @@ def table_row(p: Parameter, table: str) -> str:
     """The docs' table row of one parameter: ``simulate`` (README's arguments of simulate) or ``config``
     (the keys of a sweep config, README and docs/sweeps.md)."""
     units = "" if p.units == "1" else f" ({p.units})"
-    p = replace(p, meaning=p.meaning.replace("|", "\\|"))  # a bar inside a table cell ends it
-    restart = {"inherit": "; with `restart`, None keeps the restart's", "match": "; fixed by a `restart`"}
+    meaning = p.meaning.replace("|", "\\|")  # a bar inside a table cell ends it
     if table == "simulate":
-        values = " ".join(filter(None, [_type_words(p, False), _bounds(p, False)]))
-        meaning = p.meaning + units + restart.get(p.on_restart, "")
+        values = " ".join(filter(None, [_type_words(p, False), _bounds(p, False)])) + units
+        if p.on_restart == "inherit":
+            unless = f" (unless `{p.same_as}` is given)" if p.same_as is not None else ""
+            meaning += f"; with `restart`, None keeps the restart's{unless}"
+        elif p.on_restart == "match":
+            meaning += "; fixed by a `restart`"
         return f"| `{p.name}` | {_simulate_default(p)} | {values} | {meaning} |"
     if p.where == "grid":
         kind = "axis or `same`" if p.same_as is not None else "axis"
         if p.same_as is not None:
             default = "`same`"
-            meaning = (
-                f"{p.meaning}{units}; `same`: {p.name} = {p.same_as} at every point (a coordinate along "
-                f"`{p.same_as}`, not a dimension), an axis makes it a dimension"
+            meaning += (
+                f"; `same`: {p.name} = {p.same_as} at every point (a coordinate along `{p.same_as}`, not a "
+                "dimension), an axis makes it a dimension"
             )
         elif p.in_config_required:
-            default, meaning = "required", p.meaning + units
+            default = "required"
         else:
             default = f"{_number(p.default)} (no axis)"
-            meaning = f"{p.meaning}{units}; a dimension only when given"
+            meaning += "; a dimension only when given"
         bounds = _bounds(p, True, p.name)
-        return f"| `{p.config_key}` | {kind}, {default}{'; ' + bounds if bounds else ''} | {meaning} |"
+        return f"| `{p.config_key}` | {kind}{units}, {default}{'; ' + bounds if bounds else ''} | {meaning} |"
     if p.in_config_required:
         default = "required"
     elif p.default_text is not None:
         default = p.default_text
     else:
         default = f"`{p.default}`" if isinstance(p.default, str) else _number(p.default)
-    values = " ".join(filter(None, [_type_words(p, True), _bounds(p, True)]))
-    return f"| `{p.config_key}` | {values}, {default} | {p.meaning}{units} |"
+    values = " ".join(filter(None, [_type_words(p, True), _bounds(p, True)])) + units
+    return f"| `{p.config_key}` | {values}, {default} | {meaning} |"
 
 
 def _row_key(line: str) -> str | None:
@@ -376,7 +382,8 @@ def _row_key(line: str) -> str | None:
 
 def update_tables(text: str, parameters: Iterable[Parameter] | None = None) -> str:
     """``text`` (a markdown document) with every parameter row of its parameter tables written from the
-    declaration: a row that names a declared parameter is replaced, a missing one added after the last.
+    declaration: a row that names a declared parameter is replaced, a missing one is added after the row
+    of the parameter declared before it (or at the table's end).
 
     A parameter table is one whose header's first cell is ``argument`` (simulate()'s arguments, keyed by
     name) or ``key`` (a sweep config's keys, keyed by ``numerics.n``, ``grid.A``, ``periods``).
@@ -395,13 +402,31 @@ def update_tables(text: str, parameters: Iterable[Parameter] | None = None) -> s
         j = i + 2
         while j < len(lines) and lines[j].startswith("|"):
             j += 1
-        rows = {p.name if table == "simulate" else p.config_key: table_row(p, table) for p in params}
+        keyed = {p.name if table == "simulate" else p.config_key: p for p in params}
         body = lines[i + 2 : j]
-        last = max((k for k, line in enumerate(body) if _row_key(line) in rows), default=len(body) - 1)
-        present = {_row_key(line) for line in body}
-        missing = [row for key, row in rows.items() if key not in present]
-        body = [rows.get(_row_key(line), line) for line in body]
-        body[last + 1 : last + 1] = missing
+        body = [
+            table_row(keyed[key], table) if key in keyed else line
+            for line, key in zip(body, map(_row_key, body), strict=True)
+        ]
+        for n, (key, p) in enumerate(keyed.items()):
+            keys = [_row_key(line) for line in body]
+            if key in keys:
+                continue
+            # after the parameter declared before it (in a config table: before it in the same place)
+            before = [k for k, q in list(keyed.items())[:n] if table == "simulate" or q.where == p.where]
+            before = before or list(keyed)[:n]
+            at = keys.index(before[-1]) + 1 if before and before[-1] in keys else len(body)
+            body.insert(at, table_row(p, table))
         out.extend(lines[i : i + 2] + body)
         i = j
     return "\n".join(out)
+
+
+if __name__ == "__main__":
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    for doc in DOCUMENTS:
+        path = root / doc
+        path.write_text(update_tables(path.read_text(encoding="utf-8")), encoding="utf-8")
+        print(path)

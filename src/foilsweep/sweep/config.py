@@ -13,12 +13,12 @@ from .. import parameters
 from ..parameters import default_save_every, numerics_problems
 from ..settle import SETTLE_DEFAULTS
 from .checks import semantic_problems
+from .config_schema import schema
 
 # The grid, the fingerprint, the schema and the wording of problems live in modules of their own; every name
 # that was importable from here still is (run.py reads _jsonable, older tests _axis_values).
 from .fingerprint import _jsonable, canonical_json, config_differences, config_fingerprint  # noqa: F401
 from .grid import Chains, Grid, Point, _axis_values, axis_values, expand_grid, reorder_grid  # noqa: F401
-from .schema import schema
 from .wording import describe, show
 
 __all__ = [

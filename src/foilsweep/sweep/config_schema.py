@@ -1,8 +1,8 @@
 """The JSON Schema of a sweep config: the shipped file, whose parameter parts are written from the
 declaration in :mod:`foilsweep.parameters` (grid axes, top-level keys, ``numerics``).
 
-``python -m foilsweep.sweep.schema`` rewrites ``config.schema.json`` from the declaration; a test fails when
-the shipped file and the declaration disagree.
+``python -m foilsweep.sweep.config_schema`` rewrites ``config.schema.json`` from the declaration; a test
+fails when the shipped file and the declaration disagree.
 """
 
 from __future__ import annotations
