@@ -162,11 +162,7 @@ def simulate(
     given = {p.name: local[p.name] for p in parameters.declared() if p.name in local}
     given, prev = _resolve_restart(given, restart, kappa0, kappa_t0)
     values, nsteps, settle = _validate(given, settle, prev)
-    free = values["base"] == "free"
     n, steps_per_period, save_every = values["n"], values["steps_per_period"], values["save_every"]
-    k_first = 0 if prev is None else prev.step
-    saved = (k_first + nsteps) // save_every - k_first // save_every + (prev is None)
-    _check_memory(n, saved, free, values["periods"], steps_per_period, save_every)
     dt = 1.0 / steps_per_period
     A = values["A"]
     eps = values["friction_eps"] * (2.0 * math.pi * A if A > 0 else 1.0)
@@ -224,8 +220,8 @@ def _resolve_restart(given: dict, restart, kappa0, kappa_t0) -> tuple[dict, Solv
 
 
 def _validate(given: dict, settle, prev: SolverState | None) -> tuple[dict, int, dict | None]:
-    """Every argument checked (the declaration's bounds and rules, then settle's needs): the values with
-    defaults filled in, the run's length in steps and the settle options."""
+    """Every argument checked (the declaration's bounds and rules, settle's needs, the memory the run
+    takes): the values with defaults filled in, the run's length in steps and the settle options."""
     values = parameters.check_arguments(given)
     steps_per_period, save_every = values["steps_per_period"], values["save_every"]
     nsteps = parameters.run_steps(values["periods"], steps_per_period)
@@ -238,6 +234,11 @@ def _validate(given: dict, settle, prev: SolverState | None) -> tuple[dict, int,
             )
         if prev is not None and prev.step % steps_per_period != 0:
             raise ValueError(f"settle needs a restart at a whole period; the restart ends at t={prev.t:.6g}")
+    k_first = 0 if prev is None else prev.step
+    saved = (k_first + nsteps) // save_every - k_first // save_every + (prev is None)
+    _check_memory(
+        values["n"], saved, values["base"] == "free", values["periods"], steps_per_period, save_every
+    )
     return values, nsteps, settle
 
 

@@ -9,6 +9,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+import xarray as xr
 
 from ..errors import ConvergenceError
 from ..parameters import MIN_N, declared
@@ -59,7 +60,7 @@ def encode_state(state) -> str:
         return ""
     if isinstance(state, RestartState):
         return state.encode()
-    if hasattr(state, "data_vars"):  # an xarray.Dataset
+    if isinstance(state, xr.Dataset):
         return RestartState(state).encode()
     return "json:" + json.dumps(state)
 
