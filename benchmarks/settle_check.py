@@ -52,24 +52,18 @@ def draw(total: int, seed: int) -> list[tuple[str, dict]]:
 def check(job: tuple[str, dict]) -> dict:
     from foilsweep import simulate
     from foilsweep.sweep import load_config
-    from foilsweep.sweep.points import _initial_state, settle_options
+    from foilsweep.sweep.points import _initial_state, settle_options, simulate_arguments
     from foilsweep.sweep.reduce import reduce_trajectory
 
     sweep, parameters = job
     config = load_config(ROOT / "config" / "sweeps" / f"{sweep}.yaml")
-    num = config["numerics"]
     settle = dict(settle_options(config), stop=False)
     start = time.perf_counter()
     try:
         ds = simulate(
-            **parameters,
-            base=config["base"],
-            periods=config["periods"],
-            n=num["n"],
-            steps_per_period=num["steps_per_period"],
-            save_every=num["save_every"],
+            **simulate_arguments(config, parameters),
             settle=settle,
-            **_initial_state(config, parameters["A"], parameters["B"], num["n"]),
+            **_initial_state(config, parameters["A"], parameters["B"], config["numerics"]["n"]),
         )
     except Exception as exc:  # noqa: BLE001 - a failed point is reported, not fatal
         return {"sweep": sweep, "parameters": parameters, "error": f"{type(exc).__name__}: {exc}"}
