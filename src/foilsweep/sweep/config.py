@@ -1,4 +1,9 @@
-"""Sweep configs: load YAML, validate against the shipped JSON Schema, fill defaults, expand the grid."""
+"""Sweep configs: load YAML, validate (the JSON Schema, then what it cannot express), fill in defaults.
+
+The grid (:mod:`.grid`), the fingerprint (:mod:`.fingerprint`), the schema (:mod:`.config_schema`), the
+wording of problems (:mod:`.wording`) and the semantic checks (:mod:`.checks`) live beside this module;
+every parameter's bounds and defaults come from :mod:`foilsweep.parameters`.
+"""
 
 from __future__ import annotations
 
