@@ -223,3 +223,18 @@ def test_the_old_names_still_import():
     assert default_save_every(400) == config_default_save_every(400) == 8
     assert all(callable(f) for f in (Chains, _axis_values, _jsonable, axis_values, canonical_json))
     assert callable(config_differences) and callable(reorder_grid)
+
+
+@pytest.mark.parametrize(
+    ("bad", "first"),
+    [
+        (dict(periods=0.123, tol=-1.0), "periods * steps_per_period must be a whole number of steps"),
+        (dict(periods=-1, save_every=0), "periods must be > 0, got -1.0"),
+        (dict(n=3, periods=-1), "n must be >= 8, got 3"),
+        (dict(save_every=3, friction_eps=-1), "save_every must divide steps_per_period (100)"),
+    ],
+)
+def test_with_several_bad_arguments_simulate_names_the_one_it_always_named_first(bad, first):
+    with pytest.raises(ValueError) as info:
+        foilsweep.simulate(A=0.1, B=1.0, mu_t=1.0, steps_per_period=100, **bad)
+    assert str(info.value).startswith(first)

@@ -117,7 +117,7 @@ class Parameter:
 
 
 #: The declaration. Order matters: simulate checks in this order (a default rule reads the values before
-#: it), and the trajectory's attributes follow it.
+#: it, a rule runs once the values it reads are checked), and the trajectory's attributes follow it.
 # fmt: off
 PARAMETERS: tuple[Parameter, ...] = (
     Parameter("A", float, None, "grid", "heave amplitude", minimum=0.0),
@@ -130,6 +130,9 @@ PARAMETERS: tuple[Parameter, ...] = (
               restart="match"),
     Parameter("steps_per_period", int, 400, "numerics", "time steps per heave period", minimum=1,
               restart="match"),
+    Parameter("periods", float, 20, "top", "heave periods to simulate (in a sweep: per point, per "
+              "continuation step)", minimum=0.0, exclusive_minimum=True, units="heave periods", required=True,
+              config_type=int, protocol=True),
     Parameter("save_every", int, None, "numerics", "keep every k-th step (about 50 a period, whole periods "
               "always saved); must divide `steps_per_period`", minimum=1, protocol=True,
               default_rule=lambda values: default_save_every(values["steps_per_period"]),
@@ -138,9 +141,6 @@ PARAMETERS: tuple[Parameter, ...] = (
               "ε = friction_eps · 2πA; 0 is the exact law", minimum=0.0),
     Parameter("tol", float, 1e-3, "numerics", "a step is accepted when the next quasi-Newton correction is "
               "below tol × (distance from the predictor)", minimum=0.0, exclusive_minimum=True),
-    Parameter("periods", float, 20, "top", "heave periods to simulate (in a sweep: per point, per "
-              "continuation step)", minimum=0.0, exclusive_minimum=True, units="heave periods", required=True,
-              config_type=int, protocol=True),
 )
 # fmt: on
 

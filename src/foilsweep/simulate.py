@@ -377,6 +377,7 @@ def _attributes(values: dict, dt: float, eps: float, t_start: float) -> dict:
             attrs["dt"] = dt
         elif name == "friction_eps":
             attrs["friction_eps_absolute"] = eps
+    attrs["periods"] = attrs.pop("periods")  # last, where trajectories have always had it
     attrs["t_start"] = t_start
     return attrs
 
