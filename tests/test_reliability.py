@@ -100,7 +100,9 @@ def test_two_concurrent_runs_on_one_out_one_computes_the_other_refuses(tmp_path)
     a = write_config(tmp_path, {**CONFIG, "periods": 6}, name="a.yaml")
     b = write_config(tmp_path, {**CONFIG, "periods": 4}, name="b.yaml")
     out = tmp_path / "c.zarr"
-    env = {"FOILSWEEP_STANDIN_SECONDS": "0.5", "FOILSWEEP_STANDIN_LOG": str(tmp_path / "log")}
+    # each point takes 1.5 s, so the first run holds the lock for 6 s: longer than the other's start-up
+    # (imports) takes on a loaded machine, where 0.5 s let one run finish before the other got there
+    env = {"FOILSWEEP_STANDIN_SECONDS": "1.5", "FOILSWEEP_STANDIN_LOG": str(tmp_path / "log")}
     procs = [cli(*sweep_args(c, out), env=env, stderr=subprocess.PIPE, text=True) for c in (a, b)]
     results = [(p.wait(timeout=120), p.stderr.read()) for p in procs]
     codes = sorted(code for code, _ in results)
