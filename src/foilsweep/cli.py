@@ -107,11 +107,14 @@ def _slurm_options(pairs: list[str]) -> dict:
     return options
 
 
-def _run_on_slurm(args, run_options: dict) -> None:
-    from foilsweep.sweep.slurm import run_on_slurm
+def _executor(args):
+    """Where ``foilsweep sweep`` runs its points: SLURM jobs (--slurm), a scheduler, or local workers."""
+    from foilsweep.sweep.executor import Executor, SlurmJobs
 
-    options = _slurm_options(args.slurm_option)
-    run_on_slurm(args.config, args.slurm, options, start_timeout=args.slurm_start_timeout, **run_options)
+    slurm = None
+    if args.slurm:
+        slurm = SlurmJobs(args.slurm, _slurm_options(args.slurm_option), args.slurm_start_timeout)
+    return Executor(workers=args.workers, scheduler=args.scheduler, slurm=slurm)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -143,26 +146,28 @@ def main(argv: Sequence[str] | None = None) -> int:
             from foilsweep.sweep.run import describe_plan
 
             plan = sweep.plan_sweep(
-                args.config, out=args.out, workers=args.workers, measure=not args.no_measure
+                args.config,
+                out=args.out,
+                workers=args.workers,
+                measure=not args.no_measure,
+                overwrite=args.overwrite,
+                retry_failed=args.retry_failed,
             )
             print(describe_plan(plan))
             if plan.get("fits"):
                 print(f"  refused: {plan['fits']}")
                 return EXIT_BAD_INPUT
             return EXIT_OK
-        run_options = {
-            "out": args.out,
-            "overwrite": args.overwrite,
-            "strict": args.strict,
-            "progress": not args.no_progress,
-            "retry_failed": args.retry_failed,
-            "point_function": _load_hook(args.point_function) if args.point_function else None,
-        }
-        if args.slurm:
-            sweep.load_config(args.config)  # refuse a bad config before submitting any job
-            _run_on_slurm(args, run_options)
-        else:
-            sweep.run_sweep(args.config, workers=args.workers, scheduler=args.scheduler, **run_options)
+        sweep.run_sweep(
+            args.config,
+            out=args.out,
+            overwrite=args.overwrite,
+            strict=args.strict,
+            progress=not args.no_progress,
+            retry_failed=args.retry_failed,
+            point_function=_load_hook(args.point_function) if args.point_function else None,
+            executor=_executor(args),
+        )
         return EXIT_OK
     except sweep.FailedPointsError as exc:
         print(f"foilsweep: {exc}", file=sys.stderr)

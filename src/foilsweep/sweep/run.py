@@ -2,31 +2,21 @@
 
 from __future__ import annotations
 
+import contextlib
 import datetime as _dt
-import json
 import operator
 import os
-import shutil
 import sys
 import time
 from collections.abc import Iterator
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ._errors import CubeDamagedError, CubeLockedError, SweepError, TooLargeError
-from .config import (
-    Grid,
-    Point,
-    _jsonable,
-    config_differences,
-    config_fingerprint,
-    expand_grid,
-    load_config,
-    normalize_config,
-    reorder_grid,
-)
+from .config import Grid, Point, _jsonable, expand_grid, load_config, normalize_config
 from .cost import PointCost, estimate_counts
 from .cube import (
     CONVERGED,
@@ -34,23 +24,23 @@ from .cube import (
     PENDING,
     CubeWriter,
     consolidate,
-    is_cube,
     read_attrs,
     read_restart_state,
     read_status,
     update_attrs,
-    write_template,
 )
+from .executor import Executor
 from .lock import CubeLock
 from .points import PointFunction, decode_state, run_link, run_single, simulate_point, warm_up
 from .progress import Progress, format_duration
+from .resume import RESUME, ConfigMismatchError, Resume, decide, prepare
 from .size import check_fits
-from .verify import reset_points, verify_cube
 
 __all__ = [
     "CubeDamagedError",
     "CubeLockedError",
     "FailedPointsError",
+    "RunOptions",
     "SweepError",
     "TooLargeError",
     "default_out",
@@ -128,32 +118,33 @@ def plan_sweep(
     out: str | os.PathLike | None = None,
     workers: int | None = None,
     measure: bool = False,
+    *,
+    overwrite: bool = False,
+    retry_failed: bool = False,
 ) -> dict[str, Any]:
     """What a run would do, without doing it (``foilsweep sweep --dry-run``).
+
+    The decision about ``out`` is the run's own (:func:`foilsweep.sweep.resume.decide`, with the same
+    ``overwrite`` and ``retry_failed``): a cube to resume is verified, and its damaged points count as
+    pending, as the run will recompute them.
 
     Returns
     -------
     dict
-        ``name, out, dims, shape, points, pending, state`` (new, resume, refused: ...),
+        ``name, out, dims, shape, points, pending, state`` (new, overwrite: ..., resume: ..., refused: ...),
         ``steps_per_point``, ``seconds_per_point`` (estimated), ``core_seconds``, ``workers``,
         ``wall_seconds`` (the estimate divided over the workers).
     """
     config = _as_config(config)
     grid = expand_grid(config)
     out = Path(out) if out is not None else default_out(config)
-    pending = grid.size
-    state = "new"
-    if out.exists():
-        if not is_cube(out):
-            state = f"refused: {out} exists and is not a foilsweep cube"
-        else:
-            stored = json.loads(read_attrs(out).get("config", "{}"))
-            diff = config_differences(stored, config)
-            if diff:
-                state = f"refused: {out} was made from a different config (differs in {', '.join(diff)})"
-            else:
-                pending = int(np.count_nonzero(read_status(out) == PENDING))
-                state = f"resume: {grid.size - pending} of {grid.size} points already finished"
+    try:
+        decision = decide(out, config, grid, overwrite=overwrite, retry_failed=retry_failed)
+    except SweepError as exc:  # what the run would refuse with
+        decision, state = None, _refusal(out, exc)
+    else:
+        grid, state = decision.grid, decision.describe()
+    pending = decision.pending if decision else grid.size
     workers = workers or os.cpu_count() or 1
     estimate = estimate_seconds(config, grid)
     per_point = estimate["expected"] / max(1, grid.size)
@@ -176,7 +167,7 @@ def plan_sweep(
                 f"; rescaled to {per_step * 1e6:.1f} us per step measured here over one period of the middle "
                 "point"
             )
-    to_run = _points_to_simulate(grid, read_status(out) if state.startswith("resume") else None, out)
+    to_run = _points_to_simulate(grid, decision.status if decision else None, out)
     return {
         "name": config["name"],
         "out": str(out),
@@ -195,8 +186,15 @@ def plan_sweep(
         "basis": basis,
         "protocol_periods": config["periods"],
         "window": config["window"],
-        "fits": _fits(out, config, grid, pending, workers),
+        "fits": _fits(out, config, grid, decision.fits_pending if decision else grid.size, workers),
     }
+
+
+def _refusal(out: Path, exc: SweepError) -> str:
+    """The plan's ``state`` for a run that would refuse with ``exc``."""
+    if isinstance(exc, ConfigMismatchError):
+        return f"refused: {out} was made from a different config (differs in {', '.join(exc.differences)})"
+    return "refused: " + "; ".join(line.strip() for line in str(exc).splitlines())
 
 
 def _fits(out: Path, config: dict, grid: Grid, pending: int, workers: int) -> str:
@@ -273,52 +271,6 @@ def _chains_to_run(grid: Grid, status: np.ndarray | None):
         yield from grid.chains
 
 
-def _prepare(out: Path, config: dict, grid: Grid, overwrite: bool) -> str:
-    # Under the lock no one else writes a template of this cube: any left is from a killed run.
-    for stale in out.parent.glob(f".{out.name}.template-*") if out.parent.is_dir() else ():
-        shutil.rmtree(stale, ignore_errors=True)
-    if out.exists() and not out.is_dir():
-        raise SweepError(f"--out {out} exists and is not a directory")
-    if out.exists() and not is_cube(out) and any(out.iterdir()):
-        # Not even --overwrite deletes a directory that is not ours.
-        raise SweepError(
-            f"{out} exists and is not a foilsweep cube; refusing to touch it (pick another --out)"
-        )
-    if out.exists() and is_cube(out) and not overwrite:
-        attrs = read_attrs(out)
-        if attrs.get("config_fingerprint") != config_fingerprint(config):
-            stored = json.loads(attrs.get("config", "{}"))
-            diff = config_differences(stored, config) or ["(package defaults)"]
-            raise SweepError(
-                f"{out} was made from a different config (differs in: {', '.join(diff)}); "
-                "use --overwrite to replace it, or --out for a new cube"
-            )
-        import zarr
-
-        shape = tuple(zarr.open_array(str(out / "status"), mode="r").shape)  # metadata: works if damaged
-        if shape != grid.shape:
-            raise SweepError(f"{out} has shape {shape}, the config's grid {grid.shape}; use --overwrite")
-        return "resume"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    write_template(out, config, grid)
-    return "new"
-
-
-def _client(workers: int | None, scheduler: str | None):
-    from dask.distributed import Client, LocalCluster
-
-    if scheduler:
-        return Client(scheduler), None
-    import dask
-
-    n = workers or os.cpu_count() or 1
-    # One point at a time per worker: a point that kills its worker then takes no queued neighbour with
-    # it, and a point costs so much more than a scheduler round trip that nothing is lost.
-    with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0")
-    return Client(cluster), cluster
-
-
 def _failed_record(point: Point, message: str) -> dict:
     return {
         "index": point.index,
@@ -393,6 +345,7 @@ def run_sweep(
     retry_failed: bool = False,
     client=None,
     point_function: PointFunction | None = None,
+    executor: Executor | None = None,
 ) -> Path:
     """Run (or resume) a sweep and return the path of its cube.
 
@@ -416,10 +369,16 @@ def run_sweep(
     retry_failed
         Run the cube's failed points again (e.g. after a solver fix or a lost worker), not only pending ones.
     client
-        An existing ``dask.distributed.Client`` to run on (overrides ``workers`` and ``scheduler``).
+        An existing ``dask.distributed.Client`` to run on (overrides ``workers`` and ``scheduler``); left
+        open.
     point_function
         Test and benchmark hook replacing :func:`foilsweep.sweep.points.simulate_point` (see
         :mod:`foilsweep.sweep.standin`); must be picklable for dask.
+    executor
+        Where the points run, as one :class:`foilsweep.sweep.executor.Executor` (e.g. SLURM jobs:
+        ``Executor(slurm=SlurmJobs(20, {"queue": "short"}))``); replaces ``workers``, ``scheduler`` and
+        ``client``. Its client is started only when there are points to compute, after the lock, the
+        resume decision and the size check, and stopped on every way out.
 
     Raises
     ------
@@ -436,8 +395,8 @@ def run_sweep(
     """
     config = _as_config(config)
     grid = expand_grid(config)
-    if workers is not None and (not isinstance(workers, int) or isinstance(workers, bool) or workers < 1):
-        raise SweepError(f"workers must be a positive integer, got {workers!r}")
+    executor = executor or Executor(workers=workers, scheduler=scheduler, client=client)
+    options = RunOptions(overwrite, retry_failed, strict, progress, point_function)
     out = Path(out) if out is not None else default_out(config)
     with CubeLock(out) as lock:
         if lock.taken_over and progress:
@@ -447,112 +406,121 @@ def run_sweep(
                 f"{gone.get('host')}, since {gone.get('started')})",
                 file=sys.stderr,
             )
-        return _run_locked(config, grid, out, workers, scheduler, overwrite, strict, progress, retry_failed,
-                           client, point_function)  # fmt: skip
+        return _run_locked(config, grid, out, executor, options)
 
 
-def _stored_coords(out: Path, grid: Grid) -> dict:
-    import zarr
+@dataclass(frozen=True)
+class RunOptions:
+    """What a run does, apart from where it runs (:class:`~foilsweep.sweep.executor.Executor`); see
+    :func:`run_sweep`."""
 
-    group = zarr.open_group(str(out), mode="r", use_consolidated=False)
-    return {d: np.asarray(group[d][...]) for d in grid.dims if d != "branch" and d in group}
-
-
-def _repair(out: Path, progress: bool) -> int:
-    """Verify a cube being resumed; reset its damaged points to pending. Returns how many were reset."""
-    report = verify_cube(out)
-    if report.unrepairable:
-        raise CubeDamagedError(report.describe(limit=10))
-    if report.points and progress:
-        print(report.describe(limit=10).replace("resume (foilsweep sweep CONFIG --out CUBE) recomputes",
-                                                "recomputing"), file=sys.stderr)  # fmt: skip
-    return reset_points(out, report.points)
+    overwrite: bool = False
+    retry_failed: bool = False
+    strict: bool = False
+    progress: bool = True
+    point_function: PointFunction | None = None
 
 
-def _run_locked(config, grid, out, workers, scheduler, overwrite, strict, progress, retry_failed, client,
-                point_function) -> Path:  # fmt: skip
-    if not out.exists() or overwrite:
-        check_fits(out, config, grid, grid.size, workers or os.cpu_count() or 1)
-    mode = _prepare(out, config, grid, overwrite)
-    # verify before reading the stored coordinates: a damaged coordinate is refused as damage (exit 3)
-    repaired = _repair(out, progress) if mode == "resume" else 0
-    if mode == "resume":
-        grid = reorder_grid(grid, _stored_coords(out, grid), config.get("continuation"))
-    status = read_status(out)
-    if mode == "resume":
-        check_fits(
-            out, config, grid, int(np.count_nonzero(status == PENDING)), workers or os.cpu_count() or 1
-        )
-    if retry_failed:
-        status = np.where(status == FAILED, PENDING, status).astype(status.dtype)
-    finished = int(np.count_nonzero(status != PENDING))
-    writer = CubeWriter(out, config, grid)
-    pf = point_function or simulate_point
-    new_failures: list[dict] = []
-    measured = 0.0
-    predicted = estimate_seconds(config, grid, status == PENDING)
-    cluster = own_client = bar = None
-    try:
-        if finished < grid.size:
-            if scheduler == "synchronous" and client is None:
-                records = _run_synchronous(pf, grid, config, status, writer)
-            else:
-                if point_function is None:
-                    try:
-                        warm_up(config)
-                    except Exception as exc:  # noqa: BLE001 - nothing would run: say so, no traceback
-                        raise SweepError(
-                            f"cannot prepare the solver (numba warm-up): {type(exc).__name__}: {exc}"
-                        ) from exc
-                if client is None:
-                    own_client, cluster = _client(workers, scheduler)
-                records = _run_distributed(client or own_client, pf, grid, config, status, writer)
-            # Started once the cluster is up, so that the rate and ETA measure points, not start-up.
-            bar = Progress(
-                grid.size, skipped=finished, failed=int(np.count_nonzero(status == FAILED)), enabled=progress
-            )
-            for record in records:  # each point is already in the cube
-                measured += float(record.get("seconds", 0.0))
-                if record["status"] == FAILED:
-                    new_failures.append(record)
-                bar.update(failed=record["status"] == FAILED)
-    finally:
-        if bar is not None:
-            bar.close()
-        if own_client is not None:
-            own_client.close()
-        if cluster is not None:
-            cluster.close()
-    if mode == "resume" and finished < grid.size:
-        from foilsweep import __version__
+@dataclass
+class _Tally:
+    """The points this run wrote, for the summary: their measured cost against the prediction, failures."""
 
-        now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
-        history = read_attrs(out).get("history", "")
-        update_attrs(
-            out,
-            history=f"{history}\n{now} resumed by foilsweep {__version__} ({grid.size - finished} points"
-            + (f", {repaired} of them damaged and recomputed)" if repaired else ")"),
-        )
+    predicted: PointCost
+    measured: float = 0.0
+    failures: list[dict] = field(default_factory=list)
+
+    def add(self, record: dict) -> None:
+        self.measured += float(record.get("seconds", 0.0))
+        if record["status"] == FAILED:
+            self.failures.append(record)
+
+
+def _run_locked(config: dict, grid: Grid, out: Path, executor: Executor, options: RunOptions) -> Path:
+    """The run under the cube's lock: decide, check the size, start the executor only if there is work,
+    prepare the cube, run the points, then record, consolidate and summarise."""
+    decision = decide(out, config, grid, overwrite=options.overwrite, retry_failed=options.retry_failed)
+    check_fits(out, config, decision.grid, decision.fits_pending, executor.cores)
+    tally = _Tally(predicted=estimate_seconds(config, decision.grid, decision.status == PENDING))
+    if decision.pending:
+        _warm_up(config, executor, options)
+    with executor.start() if decision.pending else contextlib.nullcontext() as client:
+        repaired = prepare(decision, config, options.progress)
+        if decision.pending:
+            _run_points(client, decision, config, options, tally)
+    if decision.action == RESUME and decision.pending:
+        _record_resume(out, decision.pending, repaired)
     consolidate(out)
+    return _summarise(out, config, decision.grid, tally, options)
+
+
+def _warm_up(config: dict, executor: Executor, options: RunOptions) -> None:
+    """Compile (or load) the kernels here, once, before any worker starts (several workers compiling the
+    same numba cache at once can crash, numba #4807)."""
+    if options.point_function is not None or executor.synchronous:
+        return
+    try:
+        warm_up(config)
+    except Exception as exc:  # noqa: BLE001 - nothing would run: say so, no traceback
+        raise SweepError(f"cannot prepare the solver (numba warm-up): {type(exc).__name__}: {exc}") from exc
+
+
+def _run_points(client, decision: Resume, config: dict, options: RunOptions, tally: _Tally) -> None:
+    """Run the decision's pending points on ``client`` (None: in this process); each worker writes its
+    own points into the cube, the records come back for the progress line and the tally."""
+    grid, status = decision.grid, decision.status
+    writer = CubeWriter(decision.out, config, grid)
+    pf = options.point_function or simulate_point
+    if client is None:
+        records = _run_synchronous(pf, grid, config, status, writer)
+    else:
+        records = _run_distributed(client, pf, grid, config, status, writer)
+    # Started once the cluster is up, so that the rate and ETA measure points, not start-up.
+    failed = int(np.count_nonzero(status == FAILED))
+    bar = Progress(grid.size, skipped=decision.finished, failed=failed, enabled=options.progress)
+    try:
+        for record in records:  # each point is already in the cube
+            tally.add(record)
+            bar.update(failed=record["status"] == FAILED)
+    finally:
+        bar.close()
+
+
+def _record_resume(out: Path, points: int, repaired: int) -> None:
+    """Add the resume to the cube's history attribute."""
+    from foilsweep import __version__
+
+    now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    history = read_attrs(out).get("history", "")
+    update_attrs(
+        out,
+        history=f"{history}\n{now} resumed by foilsweep {__version__} ({points} points"
+        + (f", {repaired} of them damaged and recomputed)" if repaired else ")"),
+    )
+
+
+def _summarise(out: Path, config: dict, grid: Grid, tally: _Tally, options: RunOptions) -> Path:
+    """The closing lines on stderr (counts, cost, the first failures); with ``strict``, raise if any point
+    of the cube failed."""
     status = read_status(out)
     failed = int(np.count_nonzero(status == FAILED))
-    if progress:
+    if options.progress:
         converged = int(np.count_nonzero(status == CONVERGED))
         print(
             f"sweep {config['name']}: {grid.size} points, {converged} converged, {failed} failed -> {out}",
             file=sys.stderr,
         )
-        if measured > 0:
+        if tally.measured > 0:
+            predicted = tally.predicted
             print(
                 f"  cost: predicted {predicted['expected']:.0f} core-s (cap {predicted['cap']:.0f}), "
-                f"measured {measured:.0f} core-s (the points' wall times), measured/predicted "
-                f"{measured / max(predicted['expected'], 1e-9):.2f}",
+                f"measured {tally.measured:.0f} core-s (the points' wall times), measured/predicted "
+                f"{tally.measured / max(predicted['expected'], 1e-9):.2f}",
                 file=sys.stderr,
             )
-        for record in new_failures[:5]:
+        for record in tally.failures[:5]:
             print(f"  failed: {record['label']}: {record['message']}", file=sys.stderr)
-        if len(new_failures) > 5:
-            print(f"  ... and {len(new_failures) - 5} more (see the cube's `message`)", file=sys.stderr)
-    if strict and failed:
+        if len(tally.failures) > 5:
+            print(f"  ... and {len(tally.failures) - 5} more (see the cube's `message`)", file=sys.stderr)
+    if options.strict and failed:
         raise FailedPointsError(out, failed, grid.size)
     return out

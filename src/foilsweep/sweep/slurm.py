@@ -20,7 +20,8 @@ on a file system the jobs see (for the cache the package's ``__pycache__`` in a 
 ``NUMBA_CACHE_DIR``); the sweep compiles the kernels once in the client process before any worker starts.
 If the client dies, run the same command again: the cube resumes.
 
-:func:`run_on_slurm` is what ``foilsweep sweep --slurm`` runs: it checks the job script with
+:func:`slurm_client` is what ``foilsweep sweep --slurm`` starts (through
+:class:`foilsweep.sweep.executor.Executor`; :func:`run_on_slurm` from Python): it checks the job script with
 ``sbatch --test-only`` before submitting, prints each worker job's id and every change of its state (with
 squeue's reason while it pends, e.g. ``Resources``, ``Priority``, ``QOSMaxJobsPerUserLimit``), and gives up
 with :class:`SlurmStartError` when no worker has joined within ``start_timeout`` seconds
@@ -34,10 +35,11 @@ import subprocess
 import sys
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import Any
 
-from .run import SweepError
+from ._errors import SweepError
 
 __all__ = [
     "SLURM_DEFAULTS",
@@ -45,6 +47,7 @@ __all__ = [
     "SlurmStartError",
     "WorkerJobs",
     "run_on_slurm",
+    "slurm_client",
     "slurm_cluster",
 ]
 
@@ -206,6 +209,37 @@ def _state_text(state: str, reason: str) -> str:
     return f"{state} ({reason})" if reason and reason != "None" else state
 
 
+@contextmanager
+def slurm_client(
+    jobs: int,
+    options: dict[str, Any] | None = None,
+    start_timeout: float = START_TIMEOUT,
+    report: Callable[[str], None] | None = None,
+) -> Iterator[Any]:
+    """A ``dask.distributed.Client`` on ``jobs`` SLURM worker jobs, once the first has joined.
+
+    Checks the job script (``sbatch --test-only``) before submitting, reports each job and each change of
+    its state through ``report`` (default: ``foilsweep:`` lines on stderr), and raises
+    :class:`SlurmStartError` with the jobs' states when none has joined within ``start_timeout`` seconds.
+    The jobs are cancelled on every way out (the end, an error, Ctrl-C, the start timeout). Used by
+    :class:`foilsweep.sweep.executor.Executor` (``--slurm``).
+    """
+    from dask.distributed import Client
+
+    cluster = slurm_cluster(jobs=0, **(options or {}))
+    watcher = WorkerJobs(cluster, report=report or _stderr)
+    try:
+        check_job_script(cluster)
+        cluster.scale(jobs=jobs)
+        with Client(cluster) as client:
+            watcher.wait_for_worker(client, timeout=start_timeout)
+            watcher.watch()
+            yield client
+    finally:
+        watcher.stop()
+        cluster.close()
+
+
 def run_on_slurm(
     config,
     jobs: int,
@@ -217,21 +251,12 @@ def run_on_slurm(
     """Run a sweep on ``jobs`` SLURM worker jobs (``foilsweep sweep --slurm``), reporting where they are.
 
     ``options`` are :func:`slurm_cluster` keywords; ``run_options`` go to :func:`foilsweep.sweep.run_sweep`.
-    Returns the cube's path. The jobs are cancelled at the end, also on failure.
+    Returns the cube's path. The jobs are submitted once the run knows it has points to compute (after
+    the lock, the resume decision and the warm-up), and cancelled at the end, also on failure.
     """
-    from dask.distributed import Client
-
+    from .executor import Executor, SlurmJobs
     from .run import run_sweep
 
-    cluster = slurm_cluster(jobs=0, **(options or {}))
-    watcher = WorkerJobs(cluster, report=report)
-    try:
-        check_job_script(cluster)
-        cluster.scale(jobs=jobs)
-        with Client(cluster) as client:
-            watcher.wait_for_worker(client, timeout=start_timeout)
-            watcher.watch()
-            return run_sweep(config, client=client, **run_options)
-    finally:
-        watcher.stop()
-        cluster.close()
+    slurm = SlurmJobs(jobs, dict(options or {}), start_timeout, report)
+    return run_sweep(config, executor=Executor(workers=run_options.pop("workers", None), slurm=slurm),
+                     **run_options)  # fmt: skip
