@@ -1,7 +1,7 @@
 """What a run does with what is at ``--out``: one decision, shown by the dry run and carried out by the run.
 
 :func:`decide` reads the cube (verifying it when resuming) and writes nothing; it raises the refusal the run
-would raise, or returns a :class:`Resume` saying what the run works from: a new cube, a replaced one, or a
+would raise, or returns a :class:`Decision` saying what the run works from: a new cube, a replaced one, or a
 resumed one with its damaged points (and, with ``retry_failed``, its failed points) pending again.
 :func:`prepare` carries that out under the run's lock. ``plan_sweep`` and ``run_sweep`` both call
 :func:`decide`, so the plan says exactly what the run does.
@@ -22,7 +22,7 @@ from .config import Grid, config_differences, config_fingerprint, reorder_grid
 from .cube import FAILED, PENDING, is_cube, read_attrs, write_template
 from .verify import VerifyReport, reset_points, verify_cube
 
-__all__ = ["NEW", "OVERWRITE", "RESUME", "ConfigMismatchError", "Resume", "decide", "prepare"]
+__all__ = ["NEW", "OVERWRITE", "RESUME", "ConfigMismatchError", "Decision", "decide", "prepare"]
 
 #: the three things a run can do with ``--out``
 NEW, OVERWRITE, RESUME = "new", "overwrite", "resume"
@@ -40,7 +40,7 @@ class ConfigMismatchError(SweepError):
 
 
 @dataclass(frozen=True)
-class Resume:
+class Decision:
     """What a run does at ``out``.
 
     ``action`` is :data:`NEW` (nothing there, or an empty directory), :data:`OVERWRITE` (a cube replaced
@@ -87,7 +87,7 @@ class Resume:
 
 def decide(
     out: Path, config: dict, grid: Grid, *, overwrite: bool = False, retry_failed: bool = False
-) -> Resume:
+) -> Decision:
     """What a run of ``config`` does at ``out``; reads (and verifies a cube to resume), writes nothing.
 
     Raises
@@ -111,7 +111,7 @@ def decide(
         )
     if not cube or overwrite:
         status = np.full(grid.shape, PENDING, dtype=np.int8)
-        return Resume(out, OVERWRITE if cube else NEW, grid, status, fits_pending=grid.size)
+        return Decision(out, OVERWRITE if cube else NEW, grid, status, fits_pending=grid.size)
     attrs = read_attrs(out)
     if attrs.get("config_fingerprint") != config_fingerprint(config):
         stored = json.loads(attrs.get("config", "{}"))
@@ -132,10 +132,10 @@ def decide(
     if retry_failed:
         retried = int(np.count_nonzero(status == FAILED))
         status = np.where(status == FAILED, PENDING, status).astype(status.dtype)
-    return Resume(out, RESUME, grid, status, fits_pending, report, retried)
+    return Decision(out, RESUME, grid, status, fits_pending, report, retried)
 
 
-def prepare(decision: Resume, config: dict, progress: bool = True) -> int:
+def prepare(decision: Decision, config: dict, progress: bool = True) -> int:
     """Carry the decision out (under the cube's lock): write the template of a new or replaced cube, or
     reset a resumed cube's damaged points to pending. Returns how many points were reset."""
     out = decision.out

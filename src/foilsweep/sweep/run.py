@@ -33,7 +33,7 @@ from .executor import Executor
 from .lock import CubeLock
 from .points import PointFunction, decode_state, run_link, run_single, simulate_point, warm_up
 from .progress import Progress, format_duration
-from .resume import RESUME, ConfigMismatchError, Resume, decide, prepare
+from .resume import RESUME, ConfigMismatchError, Decision, decide, prepare
 from .size import check_fits
 
 __all__ = [
@@ -464,7 +464,7 @@ def _warm_up(config: dict, executor: Executor, options: RunOptions) -> None:
         raise SweepError(f"cannot prepare the solver (numba warm-up): {type(exc).__name__}: {exc}") from exc
 
 
-def _run_points(client, decision: Resume, config: dict, options: RunOptions, tally: _Tally) -> None:
+def _run_points(client, decision: Decision, config: dict, options: RunOptions, tally: _Tally) -> None:
     """Run the decision's pending points on ``client`` (None: in this process); each worker writes its
     own points into the cube, the records come back for the progress line and the tally."""
     grid, status = decision.grid, decision.status
