@@ -97,6 +97,19 @@ def test_strict_exit_code_and_show(tmp_path, capsys, monkeypatch):
     assert (open_cube(out).status.values == 1).all()
 
 
+def test_no_progress_is_silent_and_summary_brings_back_the_closing_lines(tmp_path, capsys):
+    # the workflow logs a sweep with --no-progress --summary: no progress line, but the counts and the
+    # predicted-beside-measured cost line at the end
+    config = write_config(tmp_path)
+    base = ["sweep", str(config), "--scheduler", "synchronous", "--no-progress", *HOOK]
+    assert main([*base, "--out", str(tmp_path / "quiet.zarr")]) == 0
+    assert "converged" not in capsys.readouterr().err
+    assert main([*base, "--summary", "--out", str(tmp_path / "told.zarr")]) == 0
+    err = capsys.readouterr().err
+    assert "sweep cli: 4 points, 4 converged, 0 failed" in err and "cost: predicted" in err
+    assert "\r" not in err  # no progress line
+
+
 def test_mismatched_config_is_refused_on_the_command_line(tmp_path, capsys):
     out = tmp_path / "c.zarr"
     args = ["--out", str(out), "--scheduler", "synchronous", "--no-progress", *HOOK]

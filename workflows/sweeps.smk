@@ -46,6 +46,6 @@ rule cube:
         fingerprint=$(sha256sum {input.config} | cut -c1-16)
         partial={params.partial}/{wildcards.sweep}-$fingerprint.zarr
         {params.python} -m foilsweep.cli sweep {input.config} --out $partial {params.execution} \
-            --no-progress > {log} 2>&1
+            --no-progress --summary > {log} 2>&1
         mv $partial {output}
         """

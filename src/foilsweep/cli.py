@@ -68,6 +68,11 @@ def _parser() -> argparse.ArgumentParser:
         help="with --dry-run: estimate from the cost model only, without timing one period",
     )
     sweep.add_argument("--no-progress", action="store_true", help="no progress line or summary")
+    sweep.add_argument(
+        "--summary",
+        action="store_true",
+        help="with --no-progress: still print the closing summary (counts, predicted vs measured cost)",
+    )
     # Test and benchmark hook only (see foilsweep.sweep.standin): a module:function point function.
     sweep.add_argument("--point-function", help=argparse.SUPPRESS)
 
@@ -164,6 +169,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             overwrite=args.overwrite,
             strict=args.strict,
             progress=not args.no_progress,
+            summary=True if args.summary else None,
             retry_failed=args.retry_failed,
             point_function=_load_hook(args.point_function) if args.point_function else None,
             executor=_executor(args),

@@ -1,7 +1,8 @@
 """Sweeps: a YAML config over (A, B, mu_t, mu_f) run point by point on dask into one resumable zarr cube.
 
 The public names: :func:`load_config`, :func:`validate_config`, :func:`expand_grid`, :func:`run_sweep`,
-:func:`plan_sweep` and :func:`open_cube` (also ``foilsweep.open_cube``). See docs/sweeps.md.
+:func:`plan_sweep` and :func:`open_cube` (also ``foilsweep.open_cube``); :class:`Executor` says where
+the points run (local processes, a scheduler address, SLURM jobs). See docs/sweeps.md.
 """
 
 from .config import (
@@ -15,6 +16,7 @@ from .config import (
     validate_config,
 )
 from .cube import describe_cube, open_cube
+from .executor import Executor
 from .run import (
     CubeDamagedError,
     CubeLockedError,
@@ -30,6 +32,7 @@ __all__ = [
     "ConfigError",
     "CubeDamagedError",
     "CubeLockedError",
+    "Executor",
     "TooLargeError",
     "verify_cube",
     "FailedPointsError",

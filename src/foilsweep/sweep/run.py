@@ -347,6 +347,7 @@ def run_sweep(
     client=None,
     point_function: PointFunction | None = None,
     executor: Executor | None = None,
+    summary: bool | None = None,
 ) -> Path:
     """Run (or resume) a sweep and return the path of its cube.
 
@@ -367,6 +368,9 @@ def run_sweep(
         Raise :class:`FailedPointsError` at the end if any point failed.
     progress
         Draw the progress line and the final summary on stderr.
+    summary
+        Print the closing summary (counts, predicted beside measured cost, the first failures) on stderr;
+        default: as ``progress``. ``progress=False, summary=True`` suits a log file (the workflow's).
     retry_failed
         Run the cube's failed points again (e.g. after a solver fix or a lost worker), not only pending ones.
     client
@@ -397,7 +401,9 @@ def run_sweep(
     config = _as_config(config)
     grid = expand_grid(config)
     executor = executor or Executor(workers=workers, scheduler=scheduler, client=client)
-    options = RunOptions(overwrite, retry_failed, strict, progress, point_function)
+    options = RunOptions(
+        overwrite, retry_failed, strict, progress, point_function, progress if summary is None else summary
+    )
     out = Path(out) if out is not None else default_out(config)
     with CubeLock(out) as lock:
         if lock.taken_over and progress:
@@ -420,6 +426,7 @@ class RunOptions:
     strict: bool = False
     progress: bool = True
     point_function: PointFunction | None = None
+    summary: bool = True
 
 
 @dataclass
@@ -488,7 +495,7 @@ def _run_points(client, decision: Decision, config: dict, options: RunOptions, t
 
 def _record_resume(out: Path, points: int, repaired: int) -> None:
     """Add the resume to the cube's history attribute."""
-    from foilsweep import __version__
+    from ..metadata import VERSION as __version__
 
     now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
     history = read_attrs(out).get("history", "")
@@ -504,7 +511,7 @@ def _summarise(out: Path, config: dict, grid: Grid, tally: _Tally, options: RunO
     of the cube failed."""
     status = read_status(out)
     failed = int(np.count_nonzero(status == FAILED))
-    if options.progress:
+    if options.summary:
         converged = int(np.count_nonzero(status == CONVERGED))
         print(
             f"sweep {config['name']}: {grid.size} points, {converged} converged, {failed} failed -> {out}",
