@@ -2,10 +2,13 @@
 and the same steps done by a plain-numpy residual with scipy.optimize.root(method="broyden1").
 
 Run:  .venv/bin/python benchmarks/kernel.py [--periods P] [--repeats R]
+      .venv/bin/python benchmarks/kernel.py --compare ../main/src [--periods P] [--repeats R]
       .venv/bin/python benchmarks/kernel.py --scaling [--periods P] [--case fixed|free]
 The default prints the friction table of issue 8 (smooth, free-base and friction-dominated cases at n = 64,
 400 steps a period, every step saved): median time per step over ``--repeats`` runs interleaved case by
 case in this one process, residual evaluations per step and the steps needing more than 20 of them.
+``--compare SRC`` prints the table for this checkout and for the package under SRC, side by side under the
+same load (fresh processes alternating version by version), with the speed-up per row.
 ``--scaling`` prints the n = 32, 64, 128 table against scipy and the compile time and memory.
 Nothing is asserted (timings belong here, not in the tests).
 """
@@ -119,35 +122,99 @@ def scipy_path(case: dict, ds, steps: int):
     return (time.perf_counter() - t0) / steps, nev / steps
 
 
-def friction_table(periods: float, repeats: int, n: int = 64) -> None:
-    """Issue 8's table, every case timed ``repeats`` times, interleaved, in this process; medians."""
-    import numpy as np
+def friction_runs(periods: float, repeats: int, n: int = 64) -> dict:
+    """Time issue 8's cases ``repeats`` times, interleaved case by case, in this process.
 
+    Returns {label: {"times": [s/step per repeat], "evaluations": [residual evaluations of every step]}}.
+    """
     import foilsweep
 
     for _, case in FRICTION_TABLE:
         foilsweep.simulate(**case, n=n, periods=0.05)  # compile / load cache
-    times = {label: [] for label, _ in FRICTION_TABLE}
-    counts = {}
+    runs = {label: {"times": [], "evaluations": []} for label, _ in FRICTION_TABLE}
     for _ in range(repeats):
         for label, case in FRICTION_TABLE:
             t0 = time.perf_counter()
             ds = foilsweep.simulate(**case, n=n, periods=periods, save_every=1)
-            times[label].append((time.perf_counter() - t0) / (ds.sizes["t"] - 1))
-            counts[label] = ds.residual_evaluations.values[1:]  # deterministic: the same every repeat
-    print(f"n = {n}, 400 steps a period, {periods:g} periods, every step saved; median of {repeats} "
-          f"interleaved runs (foilsweep from {foilsweep.__file__})")  # fmt: skip
+            runs[label]["times"].append((time.perf_counter() - t0) / (ds.sizes["t"] - 1))
+            # deterministic: the same every repeat
+            runs[label]["evaluations"] = ds.residual_evaluations.values[1:].tolist()
+    return runs
+
+
+def print_friction_table(runs: dict, title: str) -> None:
+    import numpy as np
+
+    print(title)
     print(f"| {'case':<48} | {'us/step':>8} | {'residual evaluations/step':>25} | "
           f"{'steps with > 20 evaluations (max)':>33} |")  # fmt: skip
     print(f"|{'-' * 50}|{'-' * 10}|{'-' * 27}|{'-' * 35}|")
-    for label, _ in FRICTION_TABLE:
-        nev = counts[label]
+    first = None
+    for label, run in runs.items():
+        nev = np.asarray(run["evaluations"])
         many = f"{int((nev > 20).sum())} of {nev.size} ({int(nev.max())})"
-        print(f"| {label:<48} | {np.median(times[label]) * 1e6:>8.1f} | {nev.mean():>25.1f} | {many:>33} |")
+        per_step = np.median(run["times"])
+        first = per_step if first is None else first
+        print(f"| {label:<48} | {per_step * 1e6:>8.1f} | {nev.mean():>25.1f} | {many:>33} |")
+    ratios = ", ".join(f"{np.median(run['times']) / first:.2f}" for run in runs.values())
     spread = ", ".join(
-        f"{min(v) * 1e6:.0f}-{max(v) * 1e6:.0f}" for v in times.values()
+        f"{min(run['times']) * 1e6:.0f}-{max(run['times']) * 1e6:.0f}" for run in runs.values()
     )  # the noise of a shared machine
-    print(f"range of the {repeats} timings (us/step): {spread}")
+    repeats = len(next(iter(runs.values()))["times"])
+    print(f"time per step / first row's: {ratios}; range of the {repeats} timings (us/step): {spread}")
+
+
+def friction_table(periods: float, repeats: int, n: int = 64) -> None:
+    """Issue 8's table, every case timed ``repeats`` times, interleaved, in this process; medians."""
+    import foilsweep
+
+    runs = friction_runs(periods, repeats, n)
+    print_friction_table(
+        runs,
+        f"n = {n}, 400 steps a period, {periods:g} periods, every step saved; median of {repeats} "
+        f"interleaved runs (foilsweep from {foilsweep.__file__})",
+    )
+
+
+def compare_friction_table(other_src: str, periods: float, repeats: int) -> None:
+    """The table for this checkout and for the package under ``other_src`` (e.g. main's src), each repeat
+    a fresh process per version, the two alternating so that both see the same load; medians."""
+    import json
+
+    here = str(HERE.parent / "src")
+    versions = {"this checkout": here, "other": str(Path(other_src).resolve())}
+    code = (
+        "import json, sys; sys.path.insert(0, sys.argv[1]); import kernel; "
+        "print(json.dumps(kernel.friction_runs(float(sys.argv[2]), 1)))"
+    )
+    runs = {name: None for name in versions}
+    for _ in range(repeats):
+        for name, src in versions.items():
+            env = dict(os.environ, PYTHONPATH=src)
+            out = subprocess.run(
+                [sys.executable, "-c", code, str(HERE), str(periods)],
+                env=env, capture_output=True, text=True, check=True,
+            )  # fmt: skip
+            one = json.loads(out.stdout.strip().splitlines()[-1])
+            if runs[name] is None:
+                runs[name] = one
+            else:
+                for label, run in one.items():
+                    runs[name][label]["times"] += run["times"]
+    for name, src in versions.items():
+        print_friction_table(
+            runs[name],
+            f"{name} ({src}): n = 64, 400 steps a period, {periods:g} periods, every step saved; median of "
+            f"{repeats} runs alternating with the other version",
+        )
+        print()
+    import numpy as np
+
+    speedups = ", ".join(
+        f"{np.median(runs['other'][label]['times']) / np.median(runs['this checkout'][label]['times']):.2f}"
+        for label in runs["other"]
+    )
+    print(f"speed-up of this checkout over the other, per row: {speedups}")
 
 
 def main() -> None:
@@ -157,7 +224,12 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=5, help="interleaved repeats of the friction table")
     ap.add_argument("--case", choices=CASES, default="fixed")
     ap.add_argument("--scipy-steps", type=int, default=20)
+    ap.add_argument("--compare", metavar="SRC", help="also time the package under SRC (e.g. main's src/), "
+                    "alternating fresh processes, and print both tables")  # fmt: skip
     args = ap.parse_args()
+    if args.compare:
+        compare_friction_table(args.compare, 10.0 if args.periods is None else args.periods, args.repeats)
+        return
     if not args.scaling:
         friction_table(10.0 if args.periods is None else args.periods, args.repeats)
         return
