@@ -5,7 +5,8 @@ forward-difference Jacobian; between refreshes every iteration applies the rank-
 
     H <- H + (s - H y) (s^T H) / (s^T H y),     s = step, y = change of residual,
 
-whose two products H y and s^T H are formed in one pass over H. Convergence is tested on the size of the
+whose two products H y and s^T H are formed in one pass over H (in the main iteration H y = H F + s, since
+the step was s = -H F_old, so that pass also yields the next step). Convergence is tested on the size of the
 quasi-Newton step (in curvature units), never on the raw residual, which scales like 1/(B dt^2).
 """
 
@@ -87,6 +88,44 @@ def _broyden_update(H, s, y, Hy, sH):
         row = H[i]
         for j in range(m):
             row[j] += coef * sH[j]
+    return True
+
+
+@njit(cache=True)
+def _broyden_step(H, d, F, p, sH):
+    """Good-Broyden update of ``H`` after the step ``d`` (taken from H F_old = -d) reached F, and the next
+    step -H F with the updated H written into ``d``: one pass over H for p = H F and s^T H, one to update.
+
+    With y = F - F_old, H y = p + d, so s - H y = -p and H <- H - p (s^T H) / (s^T H y); the next step is
+    -p (1 - (s^T H F) / (s^T H y)). The same update as ``_broyden_update``, one product with H fewer.
+    """
+    m = d.size
+    for i in range(m):
+        sH[i] = 0.0
+    denom = 0.0
+    for i in range(m):
+        acc = 0.0
+        si = d[i]
+        row = H[i]
+        for j in range(m):
+            hij = row[j]
+            acc += hij * F[j]
+            sH[j] += si * hij
+        p[i] = acc
+        denom += si * (acc + si)
+    if denom == 0.0 or not math.isfinite(denom):
+        return False
+    inv = 1.0 / denom
+    shf = 0.0
+    for j in range(m):
+        shf += sH[j] * F[j]
+    scale = -(1.0 - shf * inv)
+    for i in range(m):
+        coef = -p[i] * inv
+        row = H[i]
+        for j in range(m):
+            row[j] += coef * sH[j]
+        d[i] = scale * p[i]
     return True
 
 
@@ -192,9 +231,8 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
     rejected update), Newton with fresh Jacobians and a line search takes over. Returns a code.
     """
     m = z.size
-    Fold = scratch[0]
+    p = scratch[0]
     d = scratch[1]
-    Hy = scratch[2]
     sH = scratch[3]
     zpred = scratch[5]
     for i in range(m):
@@ -204,13 +242,8 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
     it = 0
     code = STALLED
     dn = np.inf
+    _apply_inverse(H, F, d)
     while it < stall_after:
-        for i in range(m):
-            acc = 0.0
-            row = H[i]
-            for j in range(m):
-                acc += row[j] * F[j]
-            d[i] = -acc
         dn = _max_abs(d)
         if not math.isfinite(dn):
             break
@@ -219,7 +252,6 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
             break
         for i in range(m):
             z[i] += d[i]
-            Fold[i] = F[i]
         g0 = evaluate(z, free, prm, rhs, wk, F)
         nev += 1
         it += 1
@@ -229,9 +261,7 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
             g0 = evaluate(z, free, prm, rhs, wk, F)
             nev += 1
             break
-        for i in range(m):
-            Fold[i] = F[i] - Fold[i]
-        if not _broyden_update(H, d, Fold, Hy, sH):
+        if not _broyden_step(H, d, F, p, sH):
             break
     out[0] = it
     out[1] = nev
