@@ -19,6 +19,8 @@ from ._residual import P_B, P_CA, evaluate, evaluate_from
 
 # return codes
 OK, STALLED, NOT_FINITE, SINGULAR = 0, 1, 2, 3
+# Broyden has stalled when after EARLY_STALL iterations its step is above STALL_RATIO times its first
+EARLY_STALL, STALL_RATIO = 4, 0.1
 
 
 @njit(cache=True)
@@ -184,6 +186,7 @@ def _newton_line_search(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, out):
             dn = np.inf
             break
         nev += added
+        out[5] += 1.0
         _apply_inverse(H, F, d)
         dn = _max_abs(d)
         if not math.isfinite(dn):
@@ -226,15 +229,19 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
     ``scratch`` is a (6, m) array. On return ``wk`` holds the fields of the accepted ``z`` (the last point
     evaluated: it is accepted when the next quasi-Newton step would be smaller than ``tol`` times the
     distance from the predictor, an estimate of the step's truncation error; see ``_converged``).
-    ``out`` receives (iterations, residual evaluations, final step size, scaled residual, B kappa_s(0)).
-    Broyden from the carried H first; if that stalls (``stall_after`` iterations, a non-finite step, or a
-    rejected update), Newton with fresh Jacobians and a line search takes over. Returns a code.
+    ``out`` (6 entries) receives (iterations, residual evaluations, final step size, scaled residual,
+    B kappa_s(0), fresh Jacobians computed).
+    Broyden from the carried H first; when it stalls (see below) H is refreshed once from a
+    finite-difference Jacobian at the current iterate and Broyden goes on for up to ``stall_after``
+    iterations; if that stalls too (or meets a non-finite step or a rejected update), Newton with fresh
+    Jacobians and a line search takes over. Returns a code.
     """
     m = z.size
     p = scratch[0]
     d = scratch[1]
     sH = scratch[3]
     zpred = scratch[5]
+    out[5] = 0.0
     for i in range(m):
         zpred[i] = z[i]
     g0 = evaluate(z, free, prm, rhs, wk, F)
@@ -242,19 +249,47 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
     it = 0
     code = STALLED
     dn = np.inf
+    # A carried H goes stale where friction is stiff (at mu = 100 the Jacobian's leading singular value, on
+    # the mode that rotates the whole foil, changes by 5-15 % a step, and much more as the foil comes to
+    # rest): Broyden then stalls. Once per step, when it has not reduced its step tenfold after
+    # EARLY_STALL iterations (or after 2/3 of the budget), H is refreshed from a finite-difference
+    # Jacobian at the current iterate and Broyden gets a full budget again; from a fresh H it converges in
+    # a few iterations where Newton with a fresh Jacobian every iteration needs several Jacobians.
+    refresh_at = (2 * stall_after) // 3
+    refreshed = refresh_at == 0
+    budget = stall_after if refreshed else refresh_at
+    since = 0  # iterations since H was last (re)started
+    dn0 = np.inf
+    wk_perturbed = False  # the FD loop leaves wk at a perturbed point
     _apply_inverse(H, F, d)
-    while it < stall_after:
+    while since < budget or not refreshed:
         dn = _max_abs(d)
         if not math.isfinite(dn):
             break
         if _converged(dn, z, zpred, tol):
             code = OK
             break
+        if since == 0:
+            dn0 = dn
+        if not refreshed and (since == budget or (since >= EARLY_STALL and dn > STALL_RATIO * dn0)):
+            refreshed = True
+            added = fd_inverse_jacobian(z, free, prm, rhs, wk, F, H, scratch[4])
+            wk_perturbed = True
+            if added < 0:
+                break
+            nev += added
+            out[5] = 1.0
+            since = 0
+            budget = stall_after
+            _apply_inverse(H, F, d)
+            continue
         for i in range(m):
             z[i] += d[i]
         g0 = evaluate(z, free, prm, rhs, wk, F)
+        wk_perturbed = False
         nev += 1
         it += 1
+        since += 1
         if not math.isfinite(_max_abs(F)):
             for i in range(m):
                 z[i] -= d[i]
@@ -263,6 +298,9 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
             break
         if not _broyden_step(H, d, F, p, sH):
             break
+    if wk_perturbed:
+        g0 = evaluate(z, free, prm, rhs, wk, F)
+        nev += 1
     out[0] = it
     out[1] = nev
     out[2] = dn
