@@ -114,18 +114,31 @@ def test_unconvergeable_step_raises_convergence_error_with_location():
     assert np.isfinite(err.residual)
 
 
-def test_a_step_too_fast_for_the_time_step_is_subdivided_and_recorded():
-    # A = 0.3, B = 0.2, mu = 1: the foil whips over at t ~ 6.17 faster than 400 steps a period resolve;
-    # the full-size step fails there and is redone as substeps, so the run goes on and says so
-    ds = foilsweep.simulate(A=0.3, B=0.2, mu_t=1.0, periods=7, save_every=1).sel(t=slice(6.0, 7.0))
+def test_a_step_whose_solve_fails_is_subdivided_and_recorded():
+    # A full step's predictor extrapolates the last three levels of unknowns, a substep's only the last two.
+    # Set the oldest level of a restart state to 1.7e308 (finite, so the restart is accepted): the full
+    # step's predictor then makes kappa_{j-1} + kappa_j overflow, its residual is not finite whatever the
+    # solver does, and the step must be redone as substeps, so the run goes on and says so. (It used to
+    # rely on the whip of A = 0.3, B = 0.2 at t ~ 6.17 failing at 400 steps a period, which any change
+    # of the solver could make converge.)
+    base = foilsweep.simulate(A=0.1, B=1.0, mu_t=1.0, periods=1)
+    broken = base.copy(deep=True)
+    broken["restart_unknowns"][2] = 1.7e308
+    ds = foilsweep.simulate(restart=broken, periods=0.5, save_every=1)
     subdivided = ds.substeps.values > 0
-    assert subdivided.sum() >= 1 and int(ds.substeps.sum()) >= 2
-    # the subdivided step is no rougher than the regular ones around it: its energy defect
-    # (work in - stored - dissipated over the step) stays within the largest of the regular steps'
-    defect = np.diff((ds.work - ds.dissipation - ds.kinetic_energy - ds.bending_energy).values)
-    regular = np.abs(defect[~subdivided[1:]])
-    assert np.all(np.abs(defect[subdivided[1:]]) <= regular.max())
+    assert subdivided[0] and int(ds.substeps.sum()) >= 2
+    assert subdivided.sum() == 1  # only the broken step: the history after it is the substeps' own
+    # the subdivided step is no rougher than the regular ones after it: its energy defect
+    # (work in - stored - dissipated over the step; the budget is cumulative across the restart, so the
+    # first step's starts from the restart state's last snapshot) stays within the largest of theirs
+    budget = lambda d: (d.work - d.dissipation - d.kinetic_energy - d.bending_energy).values  # noqa: E731
+    defect = np.diff(np.concatenate([budget(base)[-1:], budget(ds)]))
+    assert np.abs(defect[0]) <= np.abs(defect[1:]).max()
     assert np.all(np.isfinite(ds.y.values))
+    # and half a period later it is where the unbroken run is, to the time step's accuracy (the substeps
+    # resolve that step better than the full step did: about 1e-6 apart, 1e-5 of the heave)
+    smooth = foilsweep.simulate(restart=base, periods=0.5, save_every=1)
+    np.testing.assert_allclose(ds.y.values[-1], smooth.y.values[-1], rtol=0, atol=1e-4)
 
 
 def test_a_start_that_sticks_at_once_converges_and_balances_energy():
