@@ -39,6 +39,9 @@ FRICTION_TABLE = [
     ),
     ("fixed, A = 0.1, B = 10, mu = 100", dict(A=0.1, B=10.0, mu_t=100.0, base="fixed")),
 ]
+# issue 8's per-period target (default numerics and saving)
+PER_PERIOD = dict(A=0.05, B=1.0, mu_t=0.1, base="fixed")
+PER_PERIOD_LABEL = "fixed, A = 0.05, B = 1, mu = 0.1, n = 64, defaults"
 
 
 def compile_time() -> float:
@@ -125,43 +128,61 @@ def scipy_path(case: dict, ds, steps: int):
 def friction_runs(periods: float, repeats: int, n: int = 64) -> dict:
     """Time issue 8's cases ``repeats`` times, interleaved case by case, in this process.
 
-    Returns {label: {"times": [s/step per repeat], "evaluations": [residual evaluations of every step]}}.
+    Returns {label: {"times": [CPU s/step per repeat], "wall": [wall-clock s/step per repeat],
+    "evaluations": [residual evaluations of every step]}}, and under PER_PERIOD_LABEL the CPU and wall
+    seconds per period of the issue's per-period target (default numerics and saving).
+    CPU time (the process's, which runs one BLAS thread) is what the table reports: on a machine whose
+    cores are shared it barely sees the other jobs, while the wall-clock time swings by 2-3x.
     """
     import foilsweep
 
     for _, case in FRICTION_TABLE:
         foilsweep.simulate(**case, n=n, periods=0.05)  # compile / load cache
-    runs = {label: {"times": [], "evaluations": []} for label, _ in FRICTION_TABLE}
+    runs = {label: {"times": [], "wall": [], "evaluations": []} for label, _ in FRICTION_TABLE}
+    runs[PER_PERIOD_LABEL] = {"times": [], "wall": []}
     for _ in range(repeats):
         for label, case in FRICTION_TABLE:
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             ds = foilsweep.simulate(**case, n=n, periods=periods, save_every=1)
-            runs[label]["times"].append((time.perf_counter() - t0) / (ds.sizes["t"] - 1))
+            steps = ds.sizes["t"] - 1
+            runs[label]["times"].append((time.process_time() - c0) / steps)
+            runs[label]["wall"].append((time.perf_counter() - t0) / steps)
             # deterministic: the same every repeat
             runs[label]["evaluations"] = ds.residual_evaluations.values[1:].tolist()
+        t0, c0 = time.perf_counter(), time.process_time()
+        foilsweep.simulate(**PER_PERIOD, periods=periods)
+        runs[PER_PERIOD_LABEL]["times"].append((time.process_time() - c0) / periods)
+        runs[PER_PERIOD_LABEL]["wall"].append((time.perf_counter() - t0) / periods)
     return runs
 
 
 def print_friction_table(runs: dict, title: str) -> None:
     import numpy as np
 
+    table = {label: run for label, run in runs.items() if label != PER_PERIOD_LABEL}
     print(title)
-    print(f"| {'case':<48} | {'us/step':>8} | {'residual evaluations/step':>25} | "
+    print(f"| {'case':<48} | {'us/step':>8} | {'wall us/step':>12} | {'residual evaluations/step':>25} | "
           f"{'steps with > 20 evaluations (max)':>33} |")  # fmt: skip
-    print(f"|{'-' * 50}|{'-' * 10}|{'-' * 27}|{'-' * 35}|")
+    print(f"|{'-' * 50}|{'-' * 10}|{'-' * 14}|{'-' * 27}|{'-' * 35}|")
     first = None
-    for label, run in runs.items():
+    for label, run in table.items():
         nev = np.asarray(run["evaluations"])
         many = f"{int((nev > 20).sum())} of {nev.size} ({int(nev.max())})"
         per_step = np.median(run["times"])
         first = per_step if first is None else first
-        print(f"| {label:<48} | {per_step * 1e6:>8.1f} | {nev.mean():>25.1f} | {many:>33} |")
-    ratios = ", ".join(f"{np.median(run['times']) / first:.2f}" for run in runs.values())
+        print(f"| {label:<48} | {per_step * 1e6:>8.1f} | {np.median(run['wall']) * 1e6:>12.1f} | "
+              f"{nev.mean():>25.1f} | {many:>33} |")  # fmt: skip
+    ratios = ", ".join(f"{np.median(run['times']) / first:.2f}" for run in table.values())
     spread = ", ".join(
-        f"{min(run['times']) * 1e6:.0f}-{max(run['times']) * 1e6:.0f}" for run in runs.values()
+        f"{min(run['times']) * 1e6:.0f}-{max(run['times']) * 1e6:.0f}" for run in table.values()
     )  # the noise of a shared machine
-    repeats = len(next(iter(runs.values()))["times"])
-    print(f"time per step / first row's: {ratios}; range of the {repeats} timings (us/step): {spread}")
+    repeats = len(next(iter(table.values()))["times"])
+    print(f"us/step is CPU time; time per step / first row's: {ratios}; range of the {repeats} CPU timings "
+          f"(us/step): {spread}")  # fmt: skip
+    if PER_PERIOD_LABEL in runs:
+        run = runs[PER_PERIOD_LABEL]
+        print(f"{PER_PERIOD_LABEL}: {np.median(run['times']) * 1e3:.2f} ms CPU "
+              f"({np.median(run['wall']) * 1e3:.2f} ms wall) per period")  # fmt: skip
 
 
 def friction_table(periods: float, repeats: int, n: int = 64) -> None:
@@ -201,6 +222,7 @@ def compare_friction_table(other_src: str, periods: float, repeats: int) -> None
             else:
                 for label, run in one.items():
                     runs[name][label]["times"] += run["times"]
+                    runs[name][label]["wall"] += run["wall"]
     for name, src in versions.items():
         print_friction_table(
             runs[name],
@@ -214,7 +236,7 @@ def compare_friction_table(other_src: str, periods: float, repeats: int) -> None
         f"{np.median(runs['other'][label]['times']) / np.median(runs['this checkout'][label]['times']):.2f}"
         for label in runs["other"]
     )
-    print(f"speed-up of this checkout over the other, per row: {speedups}")
+    print(f"speed-up (CPU time) of this checkout over the other, per row and per period: {speedups}")
 
 
 def main() -> None:
