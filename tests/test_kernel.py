@@ -179,3 +179,66 @@ def test_variable_step_bdf2_is_exact_on_quadratics(omega):
     a = prm[r.P_CA] * pos(times[3]) + rhs[2, 0]
     assert v == pytest.approx(vel(times[3]), abs=1e-10)
     assert a == pytest.approx(-1.4, abs=1e-7)
+
+
+def test_fused_broyden_step_is_the_good_broyden_update():
+    # solve's one-pass-fewer update: H y is formed as H F + s because the step was s = -H F_old
+    from foilsweep.kernel._broyden import _broyden_step, _broyden_update
+
+    m = 12
+    H = RNG.normal(size=(m, m)) + 3 * np.eye(m)
+    F_old, F = RNG.normal(size=m), RNG.normal(size=m)
+    d = -H @ F_old
+    H_ref = H.copy()
+    assert _broyden_update(H_ref, d.copy(), F - F_old, np.empty(m), np.empty(m))
+    step = d.copy()
+    assert _broyden_step(H, step, F, np.empty(m), np.empty(m))
+    np.testing.assert_allclose(H, H_ref, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(step, -H_ref @ F, rtol=1e-11, atol=1e-12)
+
+
+def _stiff_step():
+    """One step of the friction-dominated fixed-base case (mu = 100) between the heave extremes (the
+    state after 0.6 periods) and what the kernel's time loop would pass its solve."""
+    import foilsweep
+    from foilsweep.kernel import _stepper as st
+
+    A, B, mu, n, spp = 0.1, 10.0, 100.0, 32, 200
+    ds = foilsweep.simulate(A=A, B=B, mu_t=mu, n=n, steps_per_period=spp, periods=0.6)
+    pos, vel = ds.restart_position.values, ds.restart_velocity.values
+    hz = ds.restart_unknowns.values
+    prm = np.zeros(r.N_PRM)
+    prm[[r.P_B, r.P_MUT, r.P_MUF, r.P_EPS2, r.P_H]] = B, mu, mu, (1e-3 * 2 * math.pi * A) ** 2, 1.0 / n
+    prm[r.P_X0] = pos[0, 0, 0]
+    t = (ds.attrs["restart_step"] + 1) / spp
+    prm[r.P_YLE] = A * math.sin(2 * math.pi * t)
+    rhs = np.zeros((4, n + 1))
+    st._time_coefficients(pos[0], pos[1], vel[0], vel[1], 1.0 / spp, 1.0, False, rhs, prm)
+    return 3 * hz[0] - 3 * hz[1] + hz[2], prm, rhs, ds.restart_inverse_jacobian.values
+
+
+def test_a_stale_inverse_jacobian_is_refreshed_and_the_fields_are_the_accepted_ones():
+    # a carried H far off (here 1e-3 of the identity) stalls Broyden; solve refreshes it once from a
+    # finite-difference Jacobian and converges with Broyden, and wk holds the fields of the accepted z
+    from foilsweep.kernel._broyden import OK, solve
+
+    zpred, prm, rhs, H_carried = _stiff_step()
+    m = zpred.size
+    wk = np.zeros((r.N_ROWS, m + 1))
+    results = {}
+    for label, H in (("stale", 1e-3 * np.eye(m)), ("carried", H_carried.copy())):
+        z, F, out = zpred.copy(), np.empty(m), np.zeros(6)
+        code = solve(z, H, False, prm, rhs, wk, F, np.empty((6, m)), 1e-3, 60, 12, out)
+        assert code == OK
+        F_check, wk_check = np.empty(m), np.zeros_like(wk)
+        g0 = evaluate(z, False, prm, rhs, wk_check, F_check)
+        np.testing.assert_array_equal(wk, wk_check)
+        np.testing.assert_array_equal(F, F_check)
+        assert out[4] == g0
+        results[label] = (z, out.copy())
+    z_stale, out_stale = results["stale"]
+    assert out_stale[5] == 1  # one fresh Jacobian, no Newton fallback (which would take several)
+    assert out_stale[1] < 2 * m
+    # both within the solve's tolerance of each other: a fraction 1e-3 of the predictor's distance
+    z_carried = results["carried"][0]
+    assert np.abs(z_stale - z_carried).max() < 1e-2 * np.abs(z_carried - zpred).max()
