@@ -19,8 +19,9 @@ from ._residual import P_B, P_CA, evaluate, evaluate_from
 
 # return codes
 OK, STALLED, NOT_FINITE, SINGULAR = 0, 1, 2, 3
-# Broyden has stalled when after EARLY_STALL iterations its step is above STALL_RATIO times its first
-EARLY_STALL, STALL_RATIO = 4, 0.1
+# Broyden has stalled when after EARLY_STALL iterations its step is above STALL_RATIO times its first;
+# from a refreshed H it gets BUDGET_AFTER_REFRESH times stall_after iterations before Newton takes over
+EARLY_STALL, STALL_RATIO, BUDGET_AFTER_REFRESH = 4, 0.1, 2
 
 
 @njit(cache=True)
@@ -232,9 +233,10 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
     ``out`` (6 entries) receives (iterations, residual evaluations, final step size, scaled residual,
     B kappa_s(0), fresh Jacobians computed).
     Broyden from the carried H first; when it stalls (see below) H is refreshed once from a
-    finite-difference Jacobian at the current iterate and Broyden goes on for up to ``stall_after``
-    iterations; if that stalls too (or meets a non-finite step or a rejected update), Newton with fresh
-    Jacobians and a line search takes over. Returns a code.
+    finite-difference Jacobian (at the iterate, or at the predictor if the iterate is no better) and
+    Broyden goes on for up to ``BUDGET_AFTER_REFRESH * stall_after`` iterations; if that stalls too (or
+    meets a non-finite step or a rejected update), Newton with fresh Jacobians and a line search takes
+    over. Returns a code.
     """
     m = z.size
     p = scratch[0]
@@ -253,8 +255,10 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
     # the mode that rotates the whole foil, changes by 5-15 % a step, and much more as the foil comes to
     # rest): Broyden then stalls. Once per step, when it has not reduced its step tenfold after
     # EARLY_STALL iterations (or after 2/3 of the budget), H is refreshed from a finite-difference
-    # Jacobian at the current iterate and Broyden gets a full budget again; from a fresh H it converges in
-    # a few iterations where Newton with a fresh Jacobian every iteration needs several Jacobians.
+    # Jacobian and Broyden starts again with a larger budget: at the current iterate, or at the predictor
+    # if the iterate is no better (its step no smaller than the first). At the heave extremes, where part
+    # of the foil comes to rest, the stalled iterate has often wandered off: from it even Newton needed 6-10
+    # fresh Jacobians, from the predictor a fresh H converges in 2 iterations.
     refresh_at = (2 * stall_after) // 3
     refreshed = refresh_at == 0
     budget = stall_after if refreshed else refresh_at
@@ -269,10 +273,15 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
         if _converged(dn, z, zpred, tol):
             code = OK
             break
-        if since == 0:
+        if since == 0 and not refreshed:
             dn0 = dn
         if not refreshed and (since == budget or (since >= EARLY_STALL and dn > STALL_RATIO * dn0)):
             refreshed = True
+            if dn >= dn0:
+                for i in range(m):
+                    z[i] = zpred[i]
+                g0 = evaluate(z, free, prm, rhs, wk, F)
+                nev += 1
             added = fd_inverse_jacobian(z, free, prm, rhs, wk, F, H, scratch[4])
             wk_perturbed = True
             if added < 0:
@@ -280,7 +289,7 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
             nev += added
             out[5] = 1.0
             since = 0
-            budget = stall_after
+            budget = BUDGET_AFTER_REFRESH * stall_after
             _apply_inverse(H, F, d)
             continue
         for i in range(m):
