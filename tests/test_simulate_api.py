@@ -89,6 +89,24 @@ def test_restart_continues_seamlessly(base):
     assert second.attrs["t_start"] == 1.0 and second.attrs["base"] == base
 
 
+def test_a_restart_state_from_before_the_stale_jacobian_counter_still_continues():
+    # states written before the kernel counted the stale inverse Jacobian's excess iterations (cubes of
+    # continuation sweeps store them) have one accumulator fewer; that counter then starts at zero
+    from foilsweep.kernel import _stepper as stepper
+    from foilsweep.restart import RestartState
+
+    first = foilsweep.simulate(**SMALL, periods=1)
+    old_layout = RestartState.of(first).dataset.isel(accumulator=slice(0, stepper.A_STALE))
+    assert old_layout["restart_accumulators"].size == stepper.N_ACC - 1
+    zeroed = first.copy(deep=True)
+    zeroed["restart_accumulators"].values[stepper.A_STALE] = 0.0
+    from_old = foilsweep.simulate(restart=RestartState.decode(RestartState(old_layout).encode()), periods=1)
+    from_zeroed = foilsweep.simulate(restart=zeroed, periods=1)
+    np.testing.assert_array_equal(from_old.y, from_zeroed.y)
+    with pytest.raises(ValueError, match="restart_accumulators"):
+        foilsweep.simulate(restart=first.isel(accumulator=slice(0, 3)), periods=1)
+
+
 def test_restart_with_new_parameters_is_a_continuation_step():
     first = foilsweep.simulate(**SMALL, periods=1)
     cont = foilsweep.simulate(restart=first, B=1.2, periods=1)

@@ -177,6 +177,10 @@ def _check(ds) -> SolverState:
     arrays = {}
     for name, shape in expected.items():
         values = ds[name].values
+        if name == "restart_accumulators" and values.shape == (stepper.A_STALE,):
+            # a state written before the stale-H counter (the last entry) existed: it starts at zero, as a
+            # fresh run's does, so cubes written then still resume and continue
+            values = np.append(values, 0.0)
         if values.shape != shape:
             raise ValueError(
                 f"restart.{name} has shape {values.shape}, but n = {n} and base = {attrs['base']!r} in its "
