@@ -2,10 +2,13 @@
 and the same steps done by a plain-numpy residual with scipy.optimize.root(method="broyden1").
 
 Run:  .venv/bin/python benchmarks/kernel.py [--periods P] [--repeats R]
+      .venv/bin/python benchmarks/kernel.py --compare ../main/src [--periods P] [--repeats R]
       .venv/bin/python benchmarks/kernel.py --scaling [--periods P] [--case fixed|free]
 The default prints the friction table of issue 8 (smooth, free-base and friction-dominated cases at n = 64,
 400 steps a period, every step saved): median time per step over ``--repeats`` runs interleaved case by
 case in this one process, residual evaluations per step and the steps needing more than 20 of them.
+``--compare SRC`` prints the table for this checkout and for the package under SRC, side by side under the
+same load (fresh processes alternating version by version), with the speed-up per row.
 ``--scaling`` prints the n = 32, 64, 128 table against scipy and the compile time and memory.
 Nothing is asserted (timings belong here, not in the tests).
 """
@@ -36,6 +39,9 @@ FRICTION_TABLE = [
     ),
     ("fixed, A = 0.1, B = 10, mu = 100", dict(A=0.1, B=10.0, mu_t=100.0, base="fixed")),
 ]
+# issue 8's per-period target (default numerics and saving)
+PER_PERIOD = dict(A=0.05, B=1.0, mu_t=0.1, base="fixed")
+PER_PERIOD_LABEL = "fixed, A = 0.05, B = 1, mu = 0.1, n = 64, defaults"
 
 
 def compile_time() -> float:
@@ -119,35 +125,118 @@ def scipy_path(case: dict, ds, steps: int):
     return (time.perf_counter() - t0) / steps, nev / steps
 
 
-def friction_table(periods: float, repeats: int, n: int = 64) -> None:
-    """Issue 8's table, every case timed ``repeats`` times, interleaved, in this process; medians."""
-    import numpy as np
+def friction_runs(periods: float, repeats: int, n: int = 64) -> dict:
+    """Time issue 8's cases ``repeats`` times, interleaved case by case, in this process.
 
+    Returns {label: {"times": [CPU s/step per repeat], "wall": [wall-clock s/step per repeat],
+    "evaluations": [residual evaluations of every step]}}, and under PER_PERIOD_LABEL the CPU and wall
+    seconds per period of the issue's per-period target (default numerics and saving).
+    CPU time (the process's, which runs one BLAS thread) is what the table reports: on a machine whose
+    cores are shared it barely sees the other jobs, while the wall-clock time swings by 2-3x.
+    """
     import foilsweep
 
     for _, case in FRICTION_TABLE:
         foilsweep.simulate(**case, n=n, periods=0.05)  # compile / load cache
-    times = {label: [] for label, _ in FRICTION_TABLE}
-    counts = {}
+    runs = {label: {"times": [], "wall": [], "evaluations": []} for label, _ in FRICTION_TABLE}
+    runs[PER_PERIOD_LABEL] = {"times": [], "wall": []}
     for _ in range(repeats):
         for label, case in FRICTION_TABLE:
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             ds = foilsweep.simulate(**case, n=n, periods=periods, save_every=1)
-            times[label].append((time.perf_counter() - t0) / (ds.sizes["t"] - 1))
-            counts[label] = ds.residual_evaluations.values[1:]  # deterministic: the same every repeat
-    print(f"n = {n}, 400 steps a period, {periods:g} periods, every step saved; median of {repeats} "
-          f"interleaved runs (foilsweep from {foilsweep.__file__})")  # fmt: skip
-    print(f"| {'case':<48} | {'us/step':>8} | {'residual evaluations/step':>25} | "
+            steps = ds.sizes["t"] - 1
+            runs[label]["times"].append((time.process_time() - c0) / steps)
+            runs[label]["wall"].append((time.perf_counter() - t0) / steps)
+            # deterministic: the same every repeat
+            runs[label]["evaluations"] = ds.residual_evaluations.values[1:].tolist()
+        t0, c0 = time.perf_counter(), time.process_time()
+        foilsweep.simulate(**PER_PERIOD, periods=periods)
+        runs[PER_PERIOD_LABEL]["times"].append((time.process_time() - c0) / periods)
+        runs[PER_PERIOD_LABEL]["wall"].append((time.perf_counter() - t0) / periods)
+    return runs
+
+
+def print_friction_table(runs: dict, title: str) -> None:
+    import numpy as np
+
+    table = {label: run for label, run in runs.items() if label != PER_PERIOD_LABEL}
+    print(title)
+    print(f"| {'case':<48} | {'us/step':>8} | {'wall us/step':>12} | {'residual evaluations/step':>25} | "
           f"{'steps with > 20 evaluations (max)':>33} |")  # fmt: skip
-    print(f"|{'-' * 50}|{'-' * 10}|{'-' * 27}|{'-' * 35}|")
-    for label, _ in FRICTION_TABLE:
-        nev = counts[label]
+    print(f"|{'-' * 50}|{'-' * 10}|{'-' * 14}|{'-' * 27}|{'-' * 35}|")
+    first = None
+    for label, run in table.items():
+        nev = np.asarray(run["evaluations"])
         many = f"{int((nev > 20).sum())} of {nev.size} ({int(nev.max())})"
-        print(f"| {label:<48} | {np.median(times[label]) * 1e6:>8.1f} | {nev.mean():>25.1f} | {many:>33} |")
+        per_step = np.median(run["times"])
+        first = per_step if first is None else first
+        print(f"| {label:<48} | {per_step * 1e6:>8.1f} | {np.median(run['wall']) * 1e6:>12.1f} | "
+              f"{nev.mean():>25.1f} | {many:>33} |")  # fmt: skip
+    ratios = ", ".join(f"{np.median(run['times']) / first:.2f}" for run in table.values())
     spread = ", ".join(
-        f"{min(v) * 1e6:.0f}-{max(v) * 1e6:.0f}" for v in times.values()
+        f"{min(run['times']) * 1e6:.0f}-{max(run['times']) * 1e6:.0f}" for run in table.values()
     )  # the noise of a shared machine
-    print(f"range of the {repeats} timings (us/step): {spread}")
+    repeats = len(next(iter(table.values()))["times"])
+    print(f"us/step is CPU time; time per step / first row's: {ratios}; range of the {repeats} CPU timings "
+          f"(us/step): {spread}")  # fmt: skip
+    if PER_PERIOD_LABEL in runs:
+        run = runs[PER_PERIOD_LABEL]
+        print(f"{PER_PERIOD_LABEL}: {np.median(run['times']) * 1e3:.2f} ms CPU "
+              f"({np.median(run['wall']) * 1e3:.2f} ms wall) per period")  # fmt: skip
+
+
+def friction_table(periods: float, repeats: int, n: int = 64) -> None:
+    """Issue 8's table, every case timed ``repeats`` times, interleaved, in this process; medians."""
+    import foilsweep
+
+    runs = friction_runs(periods, repeats, n)
+    print_friction_table(
+        runs,
+        f"n = {n}, 400 steps a period, {periods:g} periods, every step saved; median of {repeats} "
+        f"interleaved runs (foilsweep from {foilsweep.__file__})",
+    )
+
+
+def compare_friction_table(other_src: str, periods: float, repeats: int) -> None:
+    """The table for this checkout and for the package under ``other_src`` (e.g. main's src), each repeat
+    a fresh process per version, the two alternating so that both see the same load; medians."""
+    import json
+
+    here = str(HERE.parent / "src")
+    versions = {"this checkout": here, "other": str(Path(other_src).resolve())}
+    code = (
+        "import json, sys; sys.path.insert(0, sys.argv[1]); import kernel; "
+        "print(json.dumps(kernel.friction_runs(float(sys.argv[2]), 1)))"
+    )
+    runs = {name: None for name in versions}
+    for _ in range(repeats):
+        for name, src in versions.items():
+            env = dict(os.environ, PYTHONPATH=src)
+            out = subprocess.run(
+                [sys.executable, "-c", code, str(HERE), str(periods)],
+                env=env, capture_output=True, text=True, check=True,
+            )  # fmt: skip
+            one = json.loads(out.stdout.strip().splitlines()[-1])
+            if runs[name] is None:
+                runs[name] = one
+            else:
+                for label, run in one.items():
+                    runs[name][label]["times"] += run["times"]
+                    runs[name][label]["wall"] += run["wall"]
+    for name, src in versions.items():
+        print_friction_table(
+            runs[name],
+            f"{name} ({src}): n = 64, 400 steps a period, {periods:g} periods, every step saved; median of "
+            f"{repeats} runs alternating with the other version",
+        )
+        print()
+    import numpy as np
+
+    speedups = ", ".join(
+        f"{np.median(runs['other'][label]['times']) / np.median(runs['this checkout'][label]['times']):.2f}"
+        for label in runs["other"]
+    )
+    print(f"speed-up (CPU time) of this checkout over the other, per row and per period: {speedups}")
 
 
 def main() -> None:
@@ -157,7 +246,12 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=5, help="interleaved repeats of the friction table")
     ap.add_argument("--case", choices=CASES, default="fixed")
     ap.add_argument("--scipy-steps", type=int, default=20)
+    ap.add_argument("--compare", metavar="SRC", help="also time the package under SRC (e.g. main's src/), "
+                    "alternating fresh processes, and print both tables")  # fmt: skip
     args = ap.parse_args()
+    if args.compare:
+        compare_friction_table(args.compare, 10.0 if args.periods is None else args.periods, args.repeats)
+        return
     if not args.scaling:
         friction_table(10.0 if args.periods is None else args.periods, args.repeats)
         return

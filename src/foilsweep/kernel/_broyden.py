@@ -5,7 +5,8 @@ forward-difference Jacobian; between refreshes every iteration applies the rank-
 
     H <- H + (s - H y) (s^T H) / (s^T H y),     s = step, y = change of residual,
 
-whose two products H y and s^T H are formed in one pass over H. Convergence is tested on the size of the
+whose two products H y and s^T H are formed in one pass over H (in the main iteration H y = H F + s, since
+the step was s = -H F_old, so that pass also yields the next step). Convergence is tested on the size of the
 quasi-Newton step (in curvature units), never on the raw residual, which scales like 1/(B dt^2).
 """
 
@@ -18,6 +19,9 @@ from ._residual import P_B, P_CA, evaluate, evaluate_from
 
 # return codes
 OK, STALLED, NOT_FINITE, SINGULAR = 0, 1, 2, 3
+# Broyden has stalled when after EARLY_STALL iterations its step is above STALL_RATIO times its first;
+# from a refreshed H it gets BUDGET_AFTER_REFRESH times stall_after iterations before Newton takes over
+EARLY_STALL, STALL_RATIO, BUDGET_AFTER_REFRESH = 4, 0.1, 2
 
 
 @njit(cache=True)
@@ -91,6 +95,44 @@ def _broyden_update(H, s, y, Hy, sH):
 
 
 @njit(cache=True)
+def _broyden_step(H, d, F, p, sH):
+    """Good-Broyden update of ``H`` after the step ``d`` (taken from H F_old = -d) reached F, and the next
+    step -H F with the updated H written into ``d``: one pass over H for p = H F and s^T H, one to update.
+
+    With y = F - F_old, H y = p + d, so s - H y = -p and H <- H - p (s^T H) / (s^T H y); the next step is
+    -p (1 - (s^T H F) / (s^T H y)). The same update as ``_broyden_update``, one product with H fewer.
+    """
+    m = d.size
+    for i in range(m):
+        sH[i] = 0.0
+    denom = 0.0
+    for i in range(m):
+        acc = 0.0
+        si = d[i]
+        row = H[i]
+        for j in range(m):
+            hij = row[j]
+            acc += hij * F[j]
+            sH[j] += si * hij
+        p[i] = acc
+        denom += si * (acc + si)
+    if denom == 0.0 or not math.isfinite(denom):
+        return False
+    inv = 1.0 / denom
+    shf = 0.0
+    for j in range(m):
+        shf += sH[j] * F[j]
+    scale = -(1.0 - shf * inv)
+    for i in range(m):
+        coef = -p[i] * inv
+        row = H[i]
+        for j in range(m):
+            row[j] += coef * sH[j]
+        d[i] = scale * p[i]
+    return True
+
+
+@njit(cache=True)
 def _converged(dn, z, zpred, tol):
     # Milne's device: z - zpred estimates the step's local truncation error, so the nonlinear error is
     # kept a fraction tol of the discretisation error (with a floor for an exact predictor)
@@ -145,6 +187,7 @@ def _newton_line_search(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, out):
             dn = np.inf
             break
         nev += added
+        out[5] += 1.0
         _apply_inverse(H, F, d)
         dn = _max_abs(d)
         if not math.isfinite(dn):
@@ -187,16 +230,20 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
     ``scratch`` is a (6, m) array. On return ``wk`` holds the fields of the accepted ``z`` (the last point
     evaluated: it is accepted when the next quasi-Newton step would be smaller than ``tol`` times the
     distance from the predictor, an estimate of the step's truncation error; see ``_converged``).
-    ``out`` receives (iterations, residual evaluations, final step size, scaled residual, B kappa_s(0)).
-    Broyden from the carried H first; if that stalls (``stall_after`` iterations, a non-finite step, or a
-    rejected update), Newton with fresh Jacobians and a line search takes over. Returns a code.
+    ``out`` (6 entries) receives (iterations, residual evaluations, final step size, scaled residual,
+    B kappa_s(0), fresh Jacobians computed).
+    Broyden from the carried H first; when it stalls (see below) H is refreshed once from a
+    finite-difference Jacobian (at the iterate, or at the predictor if the iterate is no better) and
+    Broyden goes on for up to ``BUDGET_AFTER_REFRESH * stall_after`` iterations; if that stalls too (or
+    meets a non-finite step or a rejected update), Newton with fresh Jacobians and a line search takes
+    over. Returns a code.
     """
     m = z.size
-    Fold = scratch[0]
+    p = scratch[0]
     d = scratch[1]
-    Hy = scratch[2]
     sH = scratch[3]
     zpred = scratch[5]
+    out[5] = 0.0
     for i in range(m):
         zpred[i] = z[i]
     g0 = evaluate(z, free, prm, rhs, wk, F)
@@ -204,35 +251,65 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
     it = 0
     code = STALLED
     dn = np.inf
-    while it < stall_after:
-        for i in range(m):
-            acc = 0.0
-            row = H[i]
-            for j in range(m):
-                acc += row[j] * F[j]
-            d[i] = -acc
+    # A carried H goes stale where friction is stiff (at mu = 100 the Jacobian's leading singular value, on
+    # the mode that rotates the whole foil, changes by 5-15 % a step, and much more as the foil comes to
+    # rest): Broyden then stalls. Once per step, when it has not reduced its step tenfold after
+    # EARLY_STALL iterations (or after 2/3 of the budget), H is refreshed from a finite-difference
+    # Jacobian and Broyden starts again with a larger budget: at the current iterate, or at the predictor
+    # if the iterate is no better (its step no smaller than the first). At the heave extremes, where part
+    # of the foil comes to rest, the stalled iterate has often wandered off: from it even Newton needed 6-10
+    # fresh Jacobians, from the predictor a fresh H converges in 2 iterations.
+    refresh_at = (2 * stall_after) // 3
+    refreshed = refresh_at == 0
+    budget = stall_after if refreshed else refresh_at
+    since = 0  # iterations since H was last (re)started
+    dn0 = np.inf
+    wk_perturbed = False  # the FD loop leaves wk at a perturbed point
+    _apply_inverse(H, F, d)
+    while since < budget or not refreshed:
         dn = _max_abs(d)
         if not math.isfinite(dn):
             break
         if _converged(dn, z, zpred, tol):
             code = OK
             break
+        if since == 0 and not refreshed:
+            dn0 = dn
+        if not refreshed and (since == budget or (since >= EARLY_STALL and dn > STALL_RATIO * dn0)):
+            refreshed = True
+            if dn >= dn0:
+                for i in range(m):
+                    z[i] = zpred[i]
+                g0 = evaluate(z, free, prm, rhs, wk, F)
+                nev += 1
+            added = fd_inverse_jacobian(z, free, prm, rhs, wk, F, H, scratch[4])
+            wk_perturbed = True
+            if added < 0:
+                break
+            nev += added
+            out[5] = 1.0
+            since = 0
+            budget = BUDGET_AFTER_REFRESH * stall_after
+            _apply_inverse(H, F, d)
+            continue
         for i in range(m):
             z[i] += d[i]
-            Fold[i] = F[i]
         g0 = evaluate(z, free, prm, rhs, wk, F)
+        wk_perturbed = False
         nev += 1
         it += 1
+        since += 1
         if not math.isfinite(_max_abs(F)):
             for i in range(m):
                 z[i] -= d[i]
             g0 = evaluate(z, free, prm, rhs, wk, F)
             nev += 1
             break
-        for i in range(m):
-            Fold[i] = F[i] - Fold[i]
-        if not _broyden_update(H, d, Fold, Hy, sH):
+        if not _broyden_step(H, d, F, p, sH):
             break
+    if wk_perturbed:
+        g0 = evaluate(z, free, prm, rhs, wk, F)
+        nev += 1
     out[0] = it
     out[1] = nev
     out[2] = dn
