@@ -1,0 +1,38 @@
+"""Compare two cubes variable by variable and attribute by attribute, bit for bit: the check that a refactoring
+left results unchanged. ``wall_time`` and the history / commit attributes are left out (they differ run to
+run). Exit status 0 when identical, 1 otherwise, with every difference listed.
+
+    python benchmarks/compare_cubes.py BEFORE.zarr AFTER.zarr
+"""
+import sys
+
+import numpy as np
+import xarray as xr
+
+SKIP_VARS = {"wall_time"}
+SKIP_ATTRS = {"history", "foilsweep_commit", "created", "wall_seconds"}
+
+
+def main(a, b):
+    x, y = xr.open_zarr(a), xr.open_zarr(b)
+    bad = []
+    if set(x.data_vars) != set(y.data_vars):
+        bad.append(f"variables differ: {set(x.data_vars) ^ set(y.data_vars)}")
+    for v in sorted(set(x.data_vars) & set(y.data_vars) - SKIP_VARS):
+        u, w = x[v].values, y[v].values
+        same = np.array_equal(u, w, equal_nan=u.dtype.kind == "f")
+        if not same:
+            bad.append(f"{v}: values differ")
+        if x[v].attrs != y[v].attrs:
+            bad.append(f"{v}: attrs differ")
+    for k in sorted(set(x.attrs) | set(y.attrs)):
+        if k not in SKIP_ATTRS and x.attrs.get(k) != y.attrs.get(k):
+            bad.append(f"attr {k}: {str(x.attrs.get(k))[:80]} != {str(y.attrs.get(k))[:80]}")
+    print(a, b, "IDENTICAL" if not bad else "DIFFER")
+    for line in bad:
+        print("  ", line)
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1], sys.argv[2]))
