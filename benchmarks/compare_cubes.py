@@ -1,9 +1,10 @@
-"""Compare two cubes variable by variable and attribute by attribute, bit for bit: the check that a refactoring
-left results unchanged. ``wall_time`` and the history / commit attributes are left out (they differ run to
-run). Exit status 0 when identical, 1 otherwise, with every difference listed.
+"""Compare two cubes variable by variable and attribute by attribute, bit for bit: the check that a
+refactoring left results unchanged. ``wall_time`` and the history / commit attributes are left out (they
+differ run to run). Exit status 0 when identical, 1 otherwise, with every difference listed.
 
     python benchmarks/compare_cubes.py BEFORE.zarr AFTER.zarr
 """
+
 import sys
 
 import numpy as np
