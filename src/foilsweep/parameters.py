@@ -50,7 +50,8 @@ class Parameter:
     ``restart="match"`` ones are fixed by the restart, the others are per call. ``protocol`` parameters say
     how long a run is and what it keeps rather than what is simulated. ``config_type`` narrows ``type``
     in a config (periods are whole there); ``required`` says a config must give it even though
-    ``simulate`` has a default.
+    ``simulate`` has a default. ``since_older`` marks a ``restart="match"`` parameter added after restart
+    states were first written: a state without it is read as having the default.
     """
 
     name: str
@@ -71,6 +72,7 @@ class Parameter:
     required: bool = False
     config_type: type | None = None
     protocol: bool = False
+    since_older: bool = False
 
     def __post_init__(self):
         if self.where not in ("grid", "top", "numerics"):
@@ -124,8 +126,16 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter("B", float, None, "grid", "bending rigidity", minimum=0.0, exclusive_minimum=True),
     Parameter("mu_t", float, None, "grid", "transverse friction coefficient", minimum=0.0),
     Parameter("mu_f", float, None, "grid", "tangential friction coefficient", minimum=0.0, same_as="mu_t"),
-    Parameter("base", str, "fixed", "top", "`fixed`: X0 = 0; `free`: X0 from T(0, t) = 0 (locomotion)",
+    Parameter("pitch", float, 0.0, "grid", "pitching amplitude of a clamped leading edge, theta(0, t) = "
+              "pitch sin(2πt + pitch_phase); 0 is the paper's clamp; must be 0 when pinned", units="rad"),
+    Parameter("pitch_phase", float, 0.0, "grid", "phase of the pitching ahead of the heave y(0, t) = "
+              "A sin 2πt", units="rad"),
+    Parameter("base", str, "fixed", "top", "`fixed`: X0 = 0; `free`: X0 from zero horizontal force at the "
+              "leading edge, T(0) cos θ(0) + B κ_s(0) sin θ(0) = 0 (locomotion)",
               choices=("fixed", "free"), restart="match", required=True),
+    Parameter("leading_edge", str, "clamped", "top", "`clamped`: θ(0, t) = pitch sin(2πt + pitch_phase); "
+              "`pinned`: torque-free, κ(0, t) = 0 with θ(0, t) free", choices=("clamped", "pinned"),
+              restart="match", since_older=True),
     Parameter("n", int, 64, "numerics", "arclength intervals, nodes s_j = j/n", minimum=MIN_N,
               restart="match"),
     Parameter("steps_per_period", int, 400, "numerics", "time steps per heave period", minimum=1,
@@ -215,8 +225,17 @@ def _check_save_every(values: dict) -> None:
         raise ValueError(f"{key} {message}")
 
 
+def _check_pinned_pitch(values: dict) -> None:
+    if values["leading_edge"] == "pinned" and values["pitch"] != 0.0:
+        raise ValueError(
+            f"pitch must be 0 for a pinned leading edge (leading_edge='pinned' is torque-free: its angle is "
+            f"not prescribed), got pitch={values['pitch']!r}"
+        )
+
+
 #: Rules over several parameters, each checked as soon as every parameter it reads has been.
 RULES: tuple[tuple[tuple[str, ...], Callable[[dict], None]], ...] = (
+    (("leading_edge", "pitch"), _check_pinned_pitch),
     (("periods", "steps_per_period"), lambda v: run_steps(v["periods"], v["steps_per_period"]) and None),
     (("periods", "steps_per_period", "save_every"), _check_save_every),
 )

@@ -132,7 +132,8 @@ def _check(ds) -> SolverState:
     carried = [
         p
         for p in parameters.declared()
-        if p.on_restart == "match" or (p.on_restart == "inherit" and p.default is None)
+        if (p.on_restart == "match" and not p.since_older)
+        or (p.on_restart == "inherit" and p.default is None)
     ]
     for key in [p.name for p in carried] + ["restart_step", "restart_t"]:
         if key not in attrs:
@@ -143,6 +144,9 @@ def _check(ds) -> SolverState:
             raise ValueError(f"restart.attrs[{key!r}] must be an integer, got {value!r}")
     declared = parameters.by_name()
     parameters.check_value(declared["base"], attrs["base"], label="restart.attrs['base']")
+    for p in declared.values():
+        if p.on_restart == "match" and p.since_older and p.name in attrs:
+            parameters.check_value(p, attrs[p.name], label=f"restart.attrs[{p.name!r}]")
     n, spp, k = int(attrs["n"]), int(attrs["steps_per_period"]), int(attrs["restart_step"])
     if n < parameters.MIN_N or spp < 1 or k < 0:
         raise ValueError(

@@ -43,12 +43,17 @@ _FIELDS = {
     "tension": ("tension", "1"),
 }
 _SCALARS = {
-    "power": ("input power y_t(0,t) B kappa_s(0,t)", "1"),
+    "power": (
+        "input power of the leading edge: heave force y_t(0,t) (B kappa_s(0,t) at theta(0) = 0) plus "
+        "moment theta_t(0,t)",
+        "1",
+    ),
     "work": ("input work integrated from the first step", "1"),
     "dissipation": ("energy dissipated by friction, integrated from the first step", "1"),
     "kinetic_energy": ("kinetic energy", "1"),
     "bending_energy": ("bending energy", "1"),
     "residual": ("scaled residual max|kappa_new - kappa| B/ca of the accepted iterate", "1"),
+    "leading_edge_angle": ("tangent angle theta(0,t) at the leading edge", "rad"),
 }
 _INTS = {
     "iterations": ("quasi-Newton iterations of the saved step", "1"),
@@ -103,6 +108,9 @@ def simulate(
     tol: float | None = None,
     progress: Callable[[float, float], None] | None = None,
     settle: dict | bool | None = None,
+    leading_edge: str | None = None,
+    pitch: float | None = None,
+    pitch_phase: float | None = None,
 ) -> xr.Dataset:
     """Simulate the heaved foil and return the trajectory.
 
@@ -113,7 +121,9 @@ def simulate(
         period 1). ``mu_f=None`` means ``mu_f = mu_t``. With ``restart`` any of them left ``None`` is taken
         from the earlier run; a changed value makes the run a continuation step from that state.
     base
-        ``"fixed"`` (X0 = 0) or ``"free"`` (X0 from T(0, t) = 0). Default ``"fixed"`` (or the restart's).
+        ``"fixed"`` (X0 = 0) or ``"free"`` (X0 from zero horizontal force at the leading edge,
+        T(0) cos theta(0) + B kappa_s(0) sin theta(0) = 0, the paper's T(0) = 0 while theta(0) = 0).
+        Default ``"fixed"`` (or the restart's).
     periods
         Heave periods to simulate (``periods * steps_per_period`` must be a whole number of steps).
     n, steps_per_period
@@ -148,6 +158,15 @@ def simulate(
         (|leading Floquet multiplier| of the orbit), ``settle_period``, ``settle_bound`` and
         ``settled_after`` say what it found. Needs whole and half periods saved and a restart at a whole
         period.
+    leading_edge
+        ``"clamped"`` (the default, or the restart's): theta(0, t) = pitch sin(2 pi t + pitch_phase);
+        ``"pinned"``: torque-free, kappa(0, t) = 0, with theta(0, t) an unknown fixed by the moment
+        condition (kappa0, if given, must be 0 at s = 0). The angle is saved as ``leading_edge_angle``.
+    pitch, pitch_phase
+        The clamp's pitching amplitude and its phase ahead of the heave (radians); default 0 (or the
+        restart's). ``pitch=0`` is the paper's clamp, bit for bit; a pinned edge needs ``pitch=0``. A
+        fresh pitching run starts straight at theta(0, 0) = pitch sin(pitch_phase), turning rigidly at
+        2 pi pitch cos(pitch_phase); a fresh pinned one at angle 0, at rest in angle.
 
     Raises
     ------
@@ -208,12 +227,15 @@ def _resolve_restart(given: dict, restart, kappa0, kappa_t0) -> tuple[dict, Solv
             else:
                 out[p.name] = attrs.get(p.name, p.default)
         elif p.on_restart == "match":
-            if value is not None and value != attrs[p.name]:
+            # (a state from before a since_older parameter existed has its default)
+            had = attrs[p.name] if not p.since_older else attrs.get(p.name, p.default)
+            if value is not None and value != had:
+                what = "leading edge" if p.name == "leading_edge" else "discretisation"
                 raise ValueError(
-                    f"{p.name}={value!r} differs from the restart's {attrs[p.name]!r}; "
-                    "a restart continues the same discretisation"
+                    f"{p.name}={value!r} differs from the restart's {had!r}; a restart continues the same "
+                    f"{what}"
                 )
-            out[p.name] = attrs[p.name]
+            out[p.name] = had
     if kappa0 is not None or kappa_t0 is not None:
         raise ValueError("kappa0/kappa_t0 cannot be combined with restart (the state comes from restart)")
     return out, prev
@@ -267,14 +289,24 @@ def _initial_state(values: dict, prev: SolverState | None, kappa0, kappa_t0, s, 
     m = n + 1 if values["base"] == "free" else n
     k0 = _on_nodes("kappa0", kappa0, s)
     kt0 = _on_nodes("kappa_t0", kappa_t0, s)
+    pinned = values["leading_edge"] == "pinned"
+    if pinned and (k0[0] != 0.0 or kt0[0] != 0.0):
+        raise ValueError(
+            f"kappa0 and kappa_t0 must be 0 at s = 0 for a pinned leading edge (kappa(0) = 0), got "
+            f"{k0[0]!r} and {kt0[0]!r}"
+        )
+    pitch, phase = values["pitch"], values["pitch_phase"]
+    theta0, theta0_t = pitch * math.sin(phase), 2.0 * math.pi * pitch * math.cos(phase)
     hist_pos = np.zeros((2, 2, n + 1))
     hist_vel = np.zeros((2, 2, n + 1))
-    stepper.initial_state(k0, kt0, 0.0, 0.0, 0.0, 2.0 * math.pi * A, hist_pos, hist_vel)
+    stepper.initial_state(k0, kt0, 0.0, 0.0, 0.0, 2.0 * math.pi * A, theta0, theta0_t, hist_pos, hist_vel)
     hist_z = np.zeros((3, m))
     hist_z[0, :n] = k0[:n]
     hist_z[1, :n] = k0[:n] - dt * kt0[:n]  # so the first predictor is kappa0 + dt kappa_t0
+    if pinned:  # unknown 0 is the angle theta(0): 0 and at rest at the start
+        hist_z[:2, 0] = 0.0
     nhist = np.array([1, 2], dtype=np.int64)
-    first = _initial_snapshot(hist_pos, hist_vel, k0, values["B"])
+    first = _initial_snapshot(hist_pos, hist_vel, k0, values["B"], theta0)
     # a fresh inverse Jacobian on the first step
     return _Start(hist_pos, hist_vel, hist_z, nhist, np.zeros((m, m)), np.zeros(stepper.N_ACC), 0, 0.0, first,
                   True)  # fmt: skip
@@ -298,6 +330,8 @@ def _step(values, settle, start: _Start, out, nsteps, dt, eps, progress):
     done, the rows saved, the monitor and its last verdict."""
     fields, scalars, ints = out
     free = values["base"] == "free"
+    pinned = values["leading_edge"] == "pinned"
+    pitch, pitch_phase = values["pitch"], values["pitch_phase"]
     n, steps_per_period, save_every = values["n"], values["steps_per_period"], values["save_every"]
     A, B, mu_t, mu_f, tol = values["A"], values["B"], values["mu_t"], values["mu_f"], values["tol"]
     hist_pos, hist_vel, hist_z, nhist = start.position, start.velocity, start.unknowns, start.levels
@@ -321,8 +355,9 @@ def _step(values, settle, start: _Start, out, nsteps, dt, eps, progress):
             todo = min(chunk, nsteps - done)
             k = start.k + done
             nsaved = stepper.run(
-                todo, k, start.need_fd and done == 0, dt, free, A, B, mu_t, mu_f, eps, tol, MAX_ITERATIONS,
-                STALL_AFTER, hist_pos, hist_vel, hist_z, nhist, H, acc, save_every, MAX_SUBDIVISION,
+                todo, k, start.need_fd and done == 0, dt, free, pinned, A, pitch, pitch_phase, B, mu_t, mu_f,
+                eps, tol, MAX_ITERATIONS, STALL_AFTER, hist_pos, hist_vel, hist_z, nhist, H, acc, save_every,
+                MAX_SUBDIVISION,
                 fields[isave:], scalars[isave:], ints[isave:], report,
             )  # fmt: skip
             isave += nsaved
@@ -419,7 +454,7 @@ def _judge(monitor, fields, scalars, isave, per_period, free, n):
     return monitor.verdict()
 
 
-def _initial_snapshot(hist_pos, hist_vel, kappa0, B):
+def _initial_snapshot(hist_pos, hist_vel, kappa0, B, theta0):
     n1 = kappa0.size
     h = 1.0 / (n1 - 1)
     f = np.empty((6, n1))
@@ -436,6 +471,7 @@ def _initial_snapshot(hist_pos, hist_vel, kappa0, B):
     sc[stepper.S_KINETIC] = 0.5 * np.sum(w * (f[2] ** 2 + f[3] ** 2))
     sc[stepper.S_BENDING] = 0.5 * B * np.sum(w * kappa0**2)
     sc[stepper.S_RESIDUAL] = 0.0
+    sc[stepper.S_THETA_LE] = theta0
     return f, sc
 
 

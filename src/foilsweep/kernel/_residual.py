@@ -1,8 +1,11 @@
 """The residual of one implicit time step: curvature in, curvature out (the paper's Numerical Methods).
 
 Unknowns ``z``: the curvature at nodes 0..n-1 (kappa_n = 0 is built in) and, for a free base, X0 as z[n].
-Given a trial curvature the shape follows by trapezoidal integration from the clamped leading edge
-(theta(0) = 0, zeta(0) = X0 + i y_le), the velocity and acceleration by the affine time formulas
+Given a trial curvature the shape follows by trapezoidal integration from the leading edge (zeta(0) =
+X0 + i y_le, theta(0) = theta_le: 0 for the paper's clamp, the clamp's pitch angle for a pitching one).
+A pinned edge (``prm[P_PINNED]`` = 1) has kappa(0) = 0 and its angle theta(0) free: z[0] is theta(0)
+instead of kappa_0, and its residual F[0] = kappa_new(0) - 0 is the moment condition B kappa(0) = 0. The
+velocity and acceleration by the affine time formulas
 
     v = cv * zeta + rv,      a = ca * zeta + ra        (per node; rv, ra carry the history),
 
@@ -14,8 +17,10 @@ normal balance twice from the free end, so that T(1) = kappa(1) = kappa_s(1) = 0
     kappa(s) = -(1/B) int_s^1 G ds'.
 
 Smooth terms use the trapezoidal rule; the friction integrals are done in closed form on each interval
-(``_friction.unit_velocity_mean``). The residual is F = kappa_new - kappa (and T(0)/ca for a free base, so
-that its Jacobian column for X0 is O(1)). Everything works on preallocated rows of ``wk``.
+(``_friction.unit_velocity_mean``). The residual is F = kappa_new - kappa (and, for a free base, the
+horizontal force at the leading edge over ca, (T(0) cos theta(0) + B kappa_s(0) sin theta(0))/ca, which
+is T(0)/ca while theta(0) = 0, so that its Jacobian column for X0 is O(1)). Everything works on
+preallocated rows of ``wk``.
 
 A change of kappa_j moves only the nodes beyond j (theta is integrated from the leading edge), so
 ``evaluate_from(..., j0)`` redoes the shape, the node fields and the interval friction means only from node
@@ -34,9 +39,10 @@ from ._friction import unit_velocity_mean
 KAPPA, THETA, COS, SIN, X, Y, VX, VY, AX, AY, US, UN, UM, AT, AN, TENSION, G, KNEW, DISS, MS, MN = range(21)
 N_ROWS = 21  # MS, MN: interval means of the unit velocity (s and n components), kept for evaluate_from
 
-# entries of the parameter vector
-P_B, P_MUT, P_MUF, P_EPS2, P_H, P_CV, P_CA, P_YLE, P_X0 = range(9)
-N_PRM = 9
+# entries of the parameter vector; P_THLE, P_THLE_T: the clamp's angle theta(0) and its rate at this time
+# (a pitching clamp; 0 for the paper's), P_PINNED: 1 for a pinned leading edge (z[0] is theta(0))
+P_B, P_MUT, P_MUF, P_EPS2, P_H, P_CV, P_CA, P_YLE, P_X0, P_THLE, P_THLE_T, P_PINNED = range(12)
+N_PRM = 12
 
 
 @njit(cache=True)
@@ -56,9 +62,18 @@ def _shape_from(z, free, prm, wk, j0):
     kap[n] = 0.0
     if j0 == 0:
         x0 = z[n] if free else prm[P_X0]
-        wk[THETA, 0] = 0.0
-        wk[COS, 0] = 1.0
-        wk[SIN, 0] = 0.0
+        if prm[P_PINNED] != 0.0:
+            th0 = z[0]
+            kap[0] = 0.0
+        else:
+            th0 = prm[P_THLE]
+        wk[THETA, 0] = th0
+        if th0 == 0.0:  # the paper's clamp: the same bits as before pitching existed
+            wk[COS, 0] = 1.0
+            wk[SIN, 0] = 0.0
+        else:
+            wk[COS, 0] = math.cos(th0)
+            wk[SIN, 0] = math.sin(th0)
         wk[X, 0] = x0
         wk[Y, 0] = prm[P_YLE]
         j0 = 1
@@ -164,5 +179,8 @@ def evaluate_from(z, free, prm, rhs, wk, F, j0):
     for j in range(n):
         F[j] = wk[KNEW, j] - kap[j]
     if free:
-        F[n] = wk[TENSION, 0] / ca
+        if wk[THETA, 0] == 0.0:
+            F[n] = wk[TENSION, 0] / ca
+        else:
+            F[n] = (wk[TENSION, 0] * wk[COS, 0] + wk[G, 0] * wk[SIN, 0]) / ca
     return wk[G, 0]

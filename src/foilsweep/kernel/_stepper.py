@@ -27,6 +27,7 @@ from numba import njit
 
 from ._broyden import OK, SINGULAR, fd_inverse_jacobian, solve
 from ._residual import (
+    COS,
     DISS,
     KAPPA,
     N_PRM,
@@ -38,9 +39,14 @@ from ._residual import (
     P_H,
     P_MUF,
     P_MUT,
+    P_PINNED,
+    P_THLE,
+    P_THLE_T,
     P_X0,
     P_YLE,
+    SIN,
     TENSION,
+    THETA,
     UM,
     VX,
     VY,
@@ -49,9 +55,9 @@ from ._residual import (
     evaluate,
 )
 
-# columns of the float output table
-S_POWER, S_WORK, S_DISSIPATION, S_KINETIC, S_BENDING, S_RESIDUAL = range(6)
-N_SCALARS = 6
+# columns of the float output table (S_THETA_LE: the leading edge's angle theta(0, t))
+S_POWER, S_WORK, S_DISSIPATION, S_KINETIC, S_BENDING, S_RESIDUAL, S_THETA_LE = range(7)
+N_SCALARS = 7
 # columns of the integer output table
 I_ITER, I_NEV, I_REG, I_SUB = range(4)
 N_INTS = 4
@@ -111,10 +117,36 @@ def _time_coefficients(p0, p1, v0, v1, hn, omega, start, rhs, prm):
 
 
 @njit(cache=True)
-def _accumulate(acc, wk, g0, h, hn, eps, mu_t, mu_f):
+def set_leading_edge(prm, t, A, pitch, pitch_phase):
+    """The leading edge's prescribed motion at time ``t``: heave y(0) = A sin 2 pi t and, for a pitching
+    clamp, theta(0) = pitch sin(2 pi t + pitch_phase) with its rate (left 0 at pitch = 0)."""
+    prm[P_YLE] = A * math.sin(2.0 * math.pi * t)
+    if pitch != 0.0:
+        phase = 2.0 * math.pi * t + pitch_phase
+        prm[P_THLE] = pitch * math.sin(phase)
+        prm[P_THLE_T] = 2.0 * math.pi * pitch * math.cos(phase)
+
+
+@njit(cache=True)
+def input_power(wk, g0, prm):
+    """The power the leading edge puts into the foil: its force on the foil, -(T s + N n) at s = 0 with
+    N = -B kappa_s, dotted with the edge velocity, plus its moment -B kappa(0) times theta_t(0). At
+    theta(0) = 0 and no pitching this is the paper's y_t(0) B kappa_s(0), evaluated as it always was."""
+    if wk[THETA, 0] == 0.0 and prm[P_THLE_T] == 0.0:
+        return wk[VY, 0] * g0
+    c = wk[COS, 0]
+    s = wk[SIN, 0]
+    t0 = wk[TENSION, 0]
+    force_x = -(t0 * c + g0 * s)
+    force_y = g0 * c - t0 * s
+    return wk[VX, 0] * force_x + wk[VY, 0] * force_y - prm[P_B] * wk[KAPPA, 0] * prm[P_THLE_T]
+
+
+@njit(cache=True)
+def _accumulate(acc, wk, g0, h, hn, eps, mu_t, mu_f, prm):
     """Input work and dissipation (trapezoid in time over every (sub)step), regularisation count."""
     n = wk.shape[1] - 1
-    power = wk[VY, 0] * g0
+    power = input_power(wk, g0, prm)
     diss = _trapz(wk[DISS], h)
     if acc[A_HAVE_PREV] != 0.0:
         acc[A_WORK] += 0.5 * hn * (acc[A_PREV_POWER] + power)
@@ -153,8 +185,9 @@ def _push_state(pos, vel, zh, wk, z):
 
 
 @njit(cache=True)
-def _subdivided_step(k, dt, A, eps, mu_t, mu_f, tol, maxit, stall_after, hist_pos, hist_vel, hist_z, nhist,
-                     H, acc, z, F, wk, rhs, prm, scratch, info, free, max_level):  # fmt: skip
+def _subdivided_step(k, dt, A, pitch, pitch_phase, eps, mu_t, mu_f, tol, maxit, stall_after, hist_pos,
+                     hist_vel, hist_z, nhist, H, acc, z, F, wk, rhs, prm, scratch, info, free,
+                     max_level):  # fmt: skip
     """Redo step k as 2, 4, ... 2**max_level substeps (variable-step BDF2) when the full step fails.
 
     The motion can turn faster than the step resolves (the foil whipping over at small B): then the
@@ -182,7 +215,7 @@ def _subdivided_step(k, dt, A, eps, mu_t, mu_f, tol, maxit, stall_after, hist_po
         ok = True
         for j in range(1, M + 1):
             t = (k - 1) * dt + j * hs
-            prm[P_YLE] = A * math.sin(2.0 * math.pi * t)
+            set_leading_edge(prm, t, A, pitch, pitch_phase)
             first = j == 1
             _time_coefficients(sp[0], sp[1], sv[0], sv[1], hs, 1.0 / M if first else 1.0,
                                first and nhist[0] == 1, rhs, prm)  # fmt: skip
@@ -201,7 +234,7 @@ def _subdivided_step(k, dt, A, eps, mu_t, mu_f, tol, maxit, stall_after, hist_po
             if code != OK:
                 ok = False
                 break
-            _accumulate(acc_try, wk, info[4], h, hs, eps, mu_t, mu_f)
+            _accumulate(acc_try, wk, info[4], h, hs, eps, mu_t, mu_f, prm)
             _push_state(sp, sv, zs, wk, z)
         if ok:
             acc[:] = acc_try
@@ -218,7 +251,10 @@ def run(
     fresh_jacobian,
     dt,
     free,
+    pinned,
     A,
+    pitch,
+    pitch_phase,
     B,
     mu_t,
     mu_f,
@@ -242,7 +278,9 @@ def run(
     """Advance ``nsteps`` steps from global step ``k_start`` (time ``k_start * dt``).
 
     ``fresh_jacobian``: start from a finite-difference inverse Jacobian at the first step's predictor
-    (a fresh run) instead of the ``H`` passed in (a continued one).
+    (a fresh run) instead of the ``H`` passed in (a continued one). ``pinned``: a torque-free leading
+    edge (kappa(0) = 0, unknown 0 is theta(0)); otherwise clamped at theta(0) = pitch sin(2 pi t +
+    pitch_phase).
 
     History (updated in place, so a later call continues seamlessly):
     ``hist_pos``/``hist_vel`` (2, 2, n+1): [level, x|y, node] for steps k-1 (level 0) and k-2;
@@ -266,18 +304,18 @@ def run(
     prm[P_EPS2] = eps * eps
     prm[P_H] = h
     prm[P_X0] = hist_pos[0, 0, 0]
+    prm[P_PINNED] = 1.0 if pinned else 0.0
     z = np.empty(m)
     F = np.empty(m)
     scratch = np.empty((6, m))
     info = np.zeros(6)
-    two_pi = 2.0 * math.pi
     refresh = fresh_jacobian
     isave = 0
     report[F_CODE] = OK
     for i in range(nsteps):
         k = k_start + i + 1
         t = k * dt  # from the global step index, so chunked and restarted runs see identical times
-        prm[P_YLE] = A * math.sin(two_pi * t)
+        set_leading_edge(prm, t, A, pitch, pitch_phase)
         _time_coefficients(
             hist_pos[0], hist_pos[1], hist_vel[0], hist_vel[1], dt, 1.0, nhist[0] == 1, rhs, prm
         )
@@ -307,15 +345,15 @@ def run(
                 return isave
         code = solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, info)
         if code == OK:
-            power = _accumulate(acc, wk, info[4], h, dt, eps, mu_t, mu_f)
+            power = _accumulate(acc, wk, info[4], h, dt, eps, mu_t, mu_f, prm)
             if info[5] > 0.0:
                 acc[A_STALE] = 0.0
             else:
                 acc[A_STALE] += max(0.0, info[0] - FRESH_ITERATIONS)
         else:
             substeps = _subdivided_step(
-                k, dt, A, eps, mu_t, mu_f, tol, maxit, stall_after, hist_pos, hist_vel, hist_z, nhist, H, acc,
-                z, F, wk, rhs, prm, scratch, info, free, max_subdivision,
+                k, dt, A, pitch, pitch_phase, eps, mu_t, mu_f, tol, maxit, stall_after, hist_pos, hist_vel,
+                hist_z, nhist, H, acc, z, F, wk, rhs, prm, scratch, info, free, max_subdivision,
             )  # fmt: skip
             if substeps == 0:
                 report[F_CODE] = code
@@ -351,6 +389,7 @@ def run(
             out_scalars[isave, S_KINETIC] = ke
             out_scalars[isave, S_BENDING] = be
             out_scalars[isave, S_RESIDUAL] = info[3]
+            out_scalars[isave, S_THETA_LE] = wk[THETA, 0]
             out_ints[isave, I_ITER] = int(info[0])
             out_ints[isave, I_NEV] = int(info[1])
             out_ints[isave, I_REG] = int(acc[A_REG])
@@ -362,13 +401,14 @@ def run(
 
 
 @njit(cache=True)
-def initial_state(kappa0, kappa_t0, x0, x0_t, y0, y0_t, hist_pos, hist_vel):
-    """Shape and velocity at the initial time from kappa, kappa_t (trapezoid, like the residual)."""
+def initial_state(kappa0, kappa_t0, x0, x0_t, y0, y0_t, theta0, theta0_t, hist_pos, hist_vel):
+    """Shape and velocity at the initial time from kappa, kappa_t (trapezoid, like the residual), the
+    leading edge at angle ``theta0`` turning at ``theta0_t``."""
     n1 = kappa0.size
     n = n1 - 1
     h = 1.0 / n
-    th = 0.0
-    tht = 0.0
+    th = theta0
+    tht = theta0_t
     hist_pos[0, 0, 0] = x0
     hist_pos[0, 1, 0] = y0
     hist_vel[0, 0, 0] = x0_t
@@ -377,6 +417,11 @@ def initial_state(kappa0, kappa_t0, x0, x0_t, y0, y0_t, hist_pos, hist_vel):
     s_prev = 0.0
     fx_prev = 0.0  # d/dt of cos(theta) = -theta_t sin(theta)
     fy_prev = 0.0
+    if theta0 != 0.0 or theta0_t != 0.0:  # (the paper's start keeps its bits)
+        c_prev = math.cos(theta0)
+        s_prev = math.sin(theta0)
+        fx_prev = -theta0_t * s_prev
+        fy_prev = theta0_t * c_prev
     for j in range(1, n1):
         th += 0.5 * h * (kappa0[j - 1] + kappa0[j])
         tht += 0.5 * h * (kappa_t0[j - 1] + kappa_t0[j])

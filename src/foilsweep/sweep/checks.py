@@ -53,6 +53,13 @@ def semantic_problems(obj: dict) -> list[str]:
         value = (numerics if p.where == "numerics" else obj).get(p.name)
         if isinstance(value, float) and not math.isfinite(value):
             problems.append(f"{p.config_key}: must be finite, got {value!r}")
+    if obj.get("leading_edge") == "pinned" and "pitch" in lengths:
+        pitched = [float(v) for v in axis_values(grid["pitch"]) if v != 0.0]
+        if pitched:
+            problems.append(
+                f"grid.pitch: must be 0 with leading_edge: pinned (a pinned edge is torque-free, its angle "
+                f"is not prescribed), got {pitched[0]!r}"
+            )
     cont = obj.get("continuation")
     by_name = {p.name: p for p in axes}
     if isinstance(cont, dict) and cont.get("axis") in by_name:

@@ -230,6 +230,8 @@ def _attrs(config: dict, fingerprint: str) -> dict:
         "foilsweep_commit": source_commit(),
         "sweep_name": config["name"],
         "base": config["base"],
+        # the edge condition: every cube says it (a config without the key is the paper's clamp)
+        "leading_edge": config.get("leading_edge", "clamped"),
         "initial": config["initial"],
         "periods": config["periods"],
         "window": config["window"],
@@ -526,7 +528,7 @@ def describe_cube(path: str | Path) -> str:
     lines.append(f"  integrity: {checks}; `foilsweep verify` (or show --verify) reads every chunk")
     others = [v for v in ds.data_vars if v not in ("status", "message")]
     lines.append("  variables: " + ", ".join(others))
-    for key in ("source", "base", "initial", "protocol", "numerics"):
+    for key in ("source", "base", "leading_edge", "initial", "protocol", "numerics"):
         lines.append(f"  {key}: {ds.attrs.get(key, '')}")
     lines.append("  history: " + str(ds.attrs.get("history", "")).replace("\n", "\n           "))
     return "\n".join(lines)

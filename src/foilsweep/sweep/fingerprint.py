@@ -8,6 +8,7 @@ import json
 
 import numpy as np
 
+from .. import parameters
 from .grid import _axis_values
 
 __all__ = ["canonical_json", "config_differences", "config_fingerprint"]
@@ -50,8 +51,18 @@ def _jsonable(value):
     return str(value)
 
 
+def _defaults_left_out() -> dict:
+    """Top-level keys a config may omit, with their defaults: given at the default they simulate the same
+    cube as when absent (leading_edge: clamped), so they are left out of the content and a config written
+    before the key existed keeps its fingerprint (its cube resumes)."""
+    return {p.name: p.default for p in parameters.placed("top") if not p.in_config_required}
+
+
 def _content(config: dict) -> dict:
     out = {k: v for k, v in config.items() if k not in _COSMETIC and not k.startswith("_")}
+    for key, default in _defaults_left_out().items():
+        if key in out and out[key] == default:
+            del out[key]
     if isinstance(out.get("grid"), dict):
         # Compare what is simulated, not how it was written: [1, 2] and {start: 1, stop: 2, num: 2} agree.
         out["grid"] = {
