@@ -4,12 +4,15 @@ and the same steps done by a plain-numpy residual with scipy.optimize.root(metho
 Run:  .venv/bin/python benchmarks/kernel.py [--periods P] [--repeats R]
       .venv/bin/python benchmarks/kernel.py --compare ../main/src [--periods P] [--repeats R]
       .venv/bin/python benchmarks/kernel.py --scaling [--periods P] [--case fixed|free]
+      .venv/bin/python benchmarks/kernel.py --edges [--periods P] [--repeats R]
 The default prints the friction table of issue 8 (smooth, free-base and friction-dominated cases at n = 64,
 400 steps a period, every step saved): median time per step over ``--repeats`` runs interleaved case by
 case in this one process, residual evaluations per step and the steps needing more than 20 of them.
 ``--compare SRC`` prints the table for this checkout and for the package under SRC, side by side under the
 same load (fresh processes alternating version by version), with the speed-up per row.
 ``--scaling`` prints the n = 32, 64, 128 table against scipy and the compile time and memory.
+``--edges`` prints issue 12's leading-edge table: a pitching clamp and a pinned edge beside the paper's
+clamp, time per step and per residual evaluation relative to the clamp's (target: within 1.2x).
 Nothing is asserted (timings belong here, not in the tests).
 """
 
@@ -239,6 +242,45 @@ def compare_friction_table(other_src: str, periods: float, repeats: int) -> None
     print(f"speed-up (CPU time) of this checkout over the other, per row and per period: {speedups}")
 
 
+#: issue 12: each case with the paper's clamp, a pitching clamp and a pinned edge
+EDGES = [("clamped", {}), ("pitched 0.2 rad, phase 0.5", dict(pitch=0.2, pitch_phase=0.5)),
+         ("pinned", dict(leading_edge="pinned"))]  # fmt: skip
+
+
+def edge_table(periods: float, repeats: int, n: int = 64) -> None:
+    """CPU time per step and per residual evaluation of each leading edge, interleaved, medians; the
+    ratios are to the clamp's in the same case (the edge changes the motion, so the evaluations a step
+    takes change too: per evaluation is the kernel's own cost)."""
+    import numpy as np
+
+    import foilsweep
+
+    cases = [(case_label, case, edge_label, edge) for case_label, case in FRICTION_TABLE[:2]
+             for edge_label, edge in EDGES]  # fmt: skip
+    for _, case, _, edge in cases:
+        foilsweep.simulate(**case, **edge, n=n, periods=0.05)  # compile / load cache
+    times = {i: [] for i in range(len(cases))}
+    evaluations = {}
+    for _ in range(repeats):
+        for i, (_, case, _, edge) in enumerate(cases):
+            c0 = time.process_time()
+            ds = foilsweep.simulate(**case, **edge, n=n, periods=periods, save_every=1)
+            times[i].append((time.process_time() - c0) / (ds.sizes["t"] - 1))
+            evaluations[i] = float(ds.residual_evaluations.values[1:].mean())
+    print(
+        f"n = {n}, 400 steps a period, {periods:g} periods, every step saved; CPU time, median of {repeats}"
+    )
+    print(f"| {'case':<48} | {'edge':<26} | {'us/step':>8} | {'evaluations/step':>16} | "
+          f"{'x clamp (step)':>14} | {'x clamp (evaluation)':>20} |")  # fmt: skip
+    print(f"|{'-' * 50}|{'-' * 28}|{'-' * 10}|{'-' * 18}|{'-' * 16}|{'-' * 22}|")
+    for i, (case_label, _, edge_label, _) in enumerate(cases):
+        ref = i - i % len(EDGES)
+        step, ref_step = np.median(times[i]), np.median(times[ref])
+        per_eval = (step / evaluations[i]) / (ref_step / evaluations[ref])
+        print(f"| {case_label:<48} | {edge_label:<26} | {step * 1e6:>8.1f} | {evaluations[i]:>16.2f} | "
+              f"{step / ref_step:>14.2f} | {per_eval:>20.2f} |")  # fmt: skip
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scaling", action="store_true", help="the n = 32, 64, 128 table against scipy")
@@ -248,7 +290,13 @@ def main() -> None:
     ap.add_argument("--scipy-steps", type=int, default=20)
     ap.add_argument("--compare", metavar="SRC", help="also time the package under SRC (e.g. main's src/), "
                     "alternating fresh processes, and print both tables")  # fmt: skip
+    ap.add_argument(
+        "--edges", action="store_true", help="issue 12: pitched and pinned edges beside the clamp"
+    )
     args = ap.parse_args()
+    if args.edges:
+        edge_table(10.0 if args.periods is None else args.periods, args.repeats)
+        return
     if args.compare:
         compare_friction_table(args.compare, 10.0 if args.periods is None else args.periods, args.repeats)
         return

@@ -15,6 +15,7 @@ import numpy as np
 import xarray as xr
 import zarr
 
+from .. import parameters
 from ..metadata import REFERENCE, VERSION
 from .config import Grid, canonical_json, config_fingerprint
 
@@ -335,13 +336,17 @@ def _write_template(tmp: Path, config: dict, grid: Grid) -> None:
 
 
 def _coord_attrs(name: str) -> dict:
-    return {
+    known = {
         "A": {"long_name": "heave amplitude A", "units": "1"},
         "B": {"long_name": "bending rigidity B", "units": "1"},
         "mu_t": {"long_name": "transverse friction coefficient mu_t", "units": "1"},
         "mu_f": {"long_name": "forward friction coefficient mu_f", "units": "1"},
         "branch": {"long_name": "continuation direction along the continuation axis", "units": "1"},
-    }[name]
+    }
+    if name in known:
+        return known[name]
+    p = parameters.by_name()[name]  # an axis declared later (pitch, pitch_phase): from its declaration
+    return {"long_name": f"{p.meaning.split(';')[0].split(',')[0]} {name}", "units": p.units}
 
 
 class CubeWriter:
