@@ -93,7 +93,8 @@ def mean_speed(ds: xr.Dataset, periods=None) -> Mean:
 def mean_power(ds: xr.Dataset, periods=None) -> Mean:
     """Mean input power P̄: time average (trapezoid) of ``ds.power`` over the window.
 
-    ``power`` is y_t(0, t) B kappa_s(0, t), positive when the heave does work on the foil.
+    ``power`` is y_t(0, t) B kappa_s(0, t), positive when the heave does work on the foil (with a pitching
+    or pinned edge the edge's whole work, the clamp's torque included).
     """
     _check_dataset(ds, ("power",))
     w = trailing(ds, periods)
