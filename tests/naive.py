@@ -74,18 +74,23 @@ def integral_to_end(f, h):
     return cumtrapz_from_start(f[::-1], h)[::-1]
 
 
-def residual(z, free, A, B, mu_t, mu_f, eps, t, pos_hist, vel_hist, dt, first_step=False):
+def residual(z, free, A, B, mu_t, mu_f, eps, t, pos_hist, vel_hist, dt, first_step=False, theta0=0.0,
+             pinned=False):  # fmt: skip
     """The step residual written the obvious way.
 
     ``pos_hist``/``vel_hist`` are lists of complex node arrays, most recent first (z_{k-1}, z_{k-2}).
-    Returns (F, fields) with fields a dict of the intermediate arrays.
+    ``theta0``: the clamp's angle theta(0); ``pinned``: z[0] is theta(0) and kappa(0) = 0 (the residual's
+    first entry is then kappa_new(0), the moment condition). Returns (F, fields) with fields a dict of the
+    intermediate arrays.
     """
     z = np.asarray(z, dtype=float)
     n = z.size - 1 if free else z.size
     h = 1.0 / n
     kappa = np.append(z[:n], 0.0)
+    if pinned:
+        theta0, kappa[0] = z[0], 0.0
     X0 = z[n] if free else 0.0
-    theta = cumtrapz_from_start(kappa, h)
+    theta = theta0 + cumtrapz_from_start(kappa, h)
     zeta = X0 + 1j * A * np.sin(2 * np.pi * t) + cumtrapz_from_start(np.exp(1j * theta), h)
     if first_step:
         v, a = start_velocity_acceleration(zeta, pos_hist[0], vel_hist[0], dt)
@@ -114,5 +119,6 @@ def residual(z, free, A, B, mu_t, mu_f, eps, t, pos_hist, vel_hist, dt, first_st
     F = kappa_new[:n] - kappa[:n]
     if free:
         ca = 2.0 / dt**2 if first_step else 9.0 / (4.0 * dt**2)
-        F = np.append(F, tension[0] / ca)
+        # zero horizontal force at the leading edge: T cos theta + B kappa_s sin theta
+        F = np.append(F, (tension[0] * np.cos(theta0) + G[0] * np.sin(theta0)) / ca)
     return F, {"zeta": zeta, "v": v, "a": a, "tension": tension, "G": G, "kappa_new": kappa_new}

@@ -9,6 +9,7 @@ from scipy.integrate import quad
 import naive
 from foilsweep.kernel import _residual as r
 from foilsweep.kernel import evaluate, unit_velocity_mean
+from foilsweep.kernel._residual import evaluate_from
 
 RNG = np.random.default_rng(20261212)
 
@@ -131,6 +132,45 @@ def test_compiled_residual_matches_naive_to_roundoff(free, first, mu):
     np.testing.assert_allclose(wk[r.TENSION], fields["tension"], rtol=0, atol=1e-14 * k["ca"])
     assert g0 == pytest.approx(fields["G"][0], rel=0, abs=1e-14 * k["ca"])
     np.testing.assert_allclose(wk[r.X] + 1j * wk[r.Y], fields["zeta"], rtol=0, atol=1e-14)
+
+
+@pytest.mark.parametrize("free", [False, True])
+@pytest.mark.parametrize("first", [False, True])
+@pytest.mark.parametrize("edge", ["pitched", "pinned"])
+def test_compiled_residual_of_a_pitched_or_pinned_edge_matches_naive_to_roundoff(free, first, edge):
+    k = _kernel_inputs(free, first)
+    B, eps, mu = 0.7, 1e-3, (1.0, 0.1)
+    prm = np.zeros(r.N_PRM)
+    prm[r.P_B], prm[r.P_MUT], prm[r.P_MUF], prm[r.P_EPS2] = B, mu[0], mu[1], eps**2
+    prm[r.P_H], prm[r.P_CV], prm[r.P_CA] = 1 / k["n"], k["cv"], k["ca"]
+    prm[r.P_YLE] = k["A"] * math.sin(2 * math.pi * k["t"])
+    z = k["z"].copy()
+    theta0 = 0.0
+    if edge == "pitched":
+        theta0 = prm[r.P_THLE] = 0.3
+    else:
+        prm[r.P_PINNED] = 1.0
+        z[0] = -0.2  # the unknown angle at the pin
+    rhs = np.array([k["vr"].real, k["vr"].imag, k["ar"].real, k["ar"].imag])
+    wk = np.zeros((r.N_ROWS, k["n"] + 1))
+    F = np.empty(z.size)
+    g0 = evaluate(z, free, prm, rhs, wk, F)
+    Fn, fields = naive.residual(z, free, k["A"], B, mu[0], mu[1], eps, k["t"], *k["hist"], k["dt"],
+                                first_step=first, theta0=theta0, pinned=edge == "pinned")  # fmt: skip
+    roundoff = 1e-14 * k["ca"] / B
+    np.testing.assert_allclose(F, Fn, rtol=0, atol=roundoff)
+    np.testing.assert_allclose(wk[r.TENSION], fields["tension"], rtol=0, atol=1e-14 * k["ca"])
+    assert g0 == pytest.approx(fields["G"][0], rel=0, abs=1e-14 * k["ca"])
+    np.testing.assert_allclose(wk[r.X] + 1j * wk[r.Y], fields["zeta"], rtol=0, atol=1e-14)
+    # and the partial re-evaluation the Jacobian columns use gives the same bits from any node on
+    if edge == "pinned":
+        z2 = z.copy()
+        z2[5] += 1e-3
+        F_full, F_part = np.empty(z.size), np.empty(z.size)
+        wk_full = np.zeros_like(wk)
+        evaluate(z2, free, prm, rhs, wk_full, F_full)
+        evaluate_from(z2, free, prm, rhs, wk, F_part, 5)
+        assert np.array_equal(F_full, F_part)
 
 
 def test_bdf_weights_are_second_order():
