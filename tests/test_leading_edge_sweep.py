@@ -14,6 +14,7 @@ import pytest
 import foilsweep
 from foilsweep.sweep import open_cube, plan_sweep, run_sweep
 from foilsweep.sweep.config import ConfigError, config_fingerprint, load_config, normalize_config
+from foilsweep.sweep.cube import describe_cube
 from foilsweep.sweep.grid import expand_grid
 from foilsweep.sweep.points import settle_options, simulate_arguments
 from foilsweep.sweep.reduce import reduce_trajectory
@@ -67,6 +68,7 @@ def test_a_cube_main_wrote_resumes():
               point_function=synthetic_point)  # fmt: skip
     after = open_cube(out)
     assert (after.status.values == 1).all() and after.sizes == before.sizes
+    assert "leading_edge: clamped (not recorded" in describe_cube(out)
     shutil.rmtree(out.parent)
 
 

@@ -534,6 +534,8 @@ def describe_cube(path: str | Path) -> str:
     others = [v for v in ds.data_vars if v not in ("status", "message")]
     lines.append("  variables: " + ", ".join(others))
     for key in ("source", "base", "leading_edge", "initial", "protocol", "numerics"):
-        lines.append(f"  {key}: {ds.attrs.get(key, '')}")
+        # a cube written before the leading edge existed is the paper's clamp
+        missing = "clamped (not recorded: an older cube)" if key == "leading_edge" else ""
+        lines.append(f"  {key}: {ds.attrs.get(key, missing)}")
     lines.append("  history: " + str(ds.attrs.get("history", "")).replace("\n", "\n           "))
     return "\n".join(lines)
