@@ -15,6 +15,7 @@ import numpy as np
 import xarray as xr
 import zarr
 
+from .. import parameters
 from ..metadata import REFERENCE, VERSION
 from .config import Grid, canonical_json, config_fingerprint
 
@@ -230,6 +231,8 @@ def _attrs(config: dict, fingerprint: str) -> dict:
         "foilsweep_commit": source_commit(),
         "sweep_name": config["name"],
         "base": config["base"],
+        # the edge condition: every cube says it (a config without the key is the paper's clamp)
+        "leading_edge": config.get("leading_edge", "clamped"),
         "initial": config["initial"],
         "periods": config["periods"],
         "window": config["window"],
@@ -333,13 +336,17 @@ def _write_template(tmp: Path, config: dict, grid: Grid) -> None:
 
 
 def _coord_attrs(name: str) -> dict:
-    return {
+    known = {
         "A": {"long_name": "heave amplitude A", "units": "1"},
         "B": {"long_name": "bending rigidity B", "units": "1"},
         "mu_t": {"long_name": "transverse friction coefficient mu_t", "units": "1"},
         "mu_f": {"long_name": "forward friction coefficient mu_f", "units": "1"},
         "branch": {"long_name": "continuation direction along the continuation axis", "units": "1"},
-    }[name]
+    }
+    if name in known:
+        return known[name]
+    p = parameters.by_name()[name]  # an axis declared later (pitch, pitch_phase): from its declaration
+    return {"long_name": f"{p.meaning.split(';')[0].split(',')[0]} {name}", "units": p.units}
 
 
 class CubeWriter:
@@ -526,7 +533,9 @@ def describe_cube(path: str | Path) -> str:
     lines.append(f"  integrity: {checks}; `foilsweep verify` (or show --verify) reads every chunk")
     others = [v for v in ds.data_vars if v not in ("status", "message")]
     lines.append("  variables: " + ", ".join(others))
-    for key in ("source", "base", "initial", "protocol", "numerics"):
-        lines.append(f"  {key}: {ds.attrs.get(key, '')}")
+    for key in ("source", "base", "leading_edge", "initial", "protocol", "numerics"):
+        # a cube written before the leading edge existed is the paper's clamp
+        missing = "clamped (not recorded: an older cube)" if key == "leading_edge" else ""
+        lines.append(f"  {key}: {ds.attrs.get(key, missing)}")
     lines.append("  history: " + str(ds.attrs.get("history", "")).replace("\n", "\n           "))
     return "\n".join(lines)
