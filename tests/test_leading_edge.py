@@ -11,7 +11,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 from scipy.integrate import cumulative_trapezoid, trapezoid
-from scipy.optimize import brentq
 
 import foilsweep
 from foilsweep import linear
@@ -27,10 +26,7 @@ _X = np.linspace(0.0, 1.0, 20001)  # quadrature grid of the modal projections
 
 def pinned_beta(k: int) -> np.ndarray:
     """The first ``k`` roots of tan b = tanh b (the elastic modes of the pinned-free beam)."""
-    f = lambda b: np.sin(b) - np.cos(b) * np.tanh(b)  # noqa: E731 - tan = tanh without the poles of tan
-    return np.array(
-        [brentq(f, i * np.pi + 0.1, i * np.pi + 0.5 * np.pi, xtol=1e-14) for i in range(1, k + 1)]
-    )
+    return linear.pinned_omega(k)
 
 
 def pinned_mode(beta: float, x: np.ndarray) -> np.ndarray:

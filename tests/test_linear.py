@@ -223,3 +223,16 @@ def test_solution_broadcasts_over_x_and_t():
     for i, ti in enumerate(t):
         np.testing.assert_allclose(grid[i], [model.y(xj, ti) for xj in x], rtol=1e-14, atol=1e-18)
     np.testing.assert_allclose(model.tip(t), grid[:, -1], rtol=1e-14, atol=1e-18)
+
+
+def test_pinned_free_beam_roots_are_the_tabulated_ones():
+    # Blevins, Formulas for Natural Frequency and Mode Shape, table 8-1 (pinned-free): beta_i L
+    tabulated = [3.92660231, 7.06858275, 10.21017612, 13.35176878]
+    beta = linear.pinned_omega(6)
+    np.testing.assert_allclose(beta[:4], tabulated, atol=1e-8)
+    np.testing.assert_allclose(np.tan(beta), np.tanh(beta), rtol=1e-10)
+    np.testing.assert_allclose(beta[4:], [(i + 0.25) * np.pi for i in (5, 6)], rtol=1e-6)  # asymptote
+    np.testing.assert_allclose(linear.pinned_resonant_B(1), 4 * np.pi**2 / 3.92660231**4, rtol=1e-8)
+    assert linear.pinned_resonant_B(1)[0] == pytest.approx(0.166, abs=1e-3)
+    with pytest.raises(ValueError, match="k must be"):
+        linear.pinned_omega(0)

@@ -39,6 +39,8 @@ __all__ = [
     "periodic_initial_curvature",
     "periodic_tip_amplitude",
     "amplitude_curve",
+    "pinned_omega",
+    "pinned_resonant_B",
 ]
 
 FOUR_PI2 = 4.0 * np.pi**2
@@ -148,6 +150,36 @@ def phi_xx(i: int, x) -> np.ndarray:
 def resonant_B(k: int) -> np.ndarray:
     """Linear resonant rigidities B_i = 4π² / omega_i^4, i = 1..k (decreasing; B_1 ≈ 3.194)."""
     return FOUR_PI2 / omega(k) ** 4
+
+
+def _pinned_characteristic(b: float) -> float:
+    # tan b = tanh b written without the poles of tan
+    return np.sin(b) - np.cos(b) * np.tanh(b)
+
+
+@lru_cache(maxsize=8)
+def _pinned_cached(k: int) -> tuple[float, ...]:
+    # Exactly one root in (iπ, iπ + π/2): there tan rises from 0 to +inf and tanh stays within (0, 1).
+    return tuple(
+        brentq(_pinned_characteristic, i * np.pi + 1e-3, i * np.pi + 0.5 * np.pi - 1e-9, xtol=1e-15,
+               rtol=4 * np.finfo(float).eps, maxiter=200)
+        for i in range(1, k + 1)
+    )  # fmt: skip
+
+
+def pinned_omega(k: int) -> np.ndarray:
+    """First ``k`` roots of tan b = tanh b: the elastic modes of the pinned-free beam (a pinned, torque-free
+    leading edge, ``simulate(leading_edge="pinned")``), beside its rigid rotation about the pin at zero
+    frequency. beta_1 = 3.9266, and beta_i -> (i + 1/4)π."""
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
+        raise ValueError(f"k must be a positive integer, got {k!r}")
+    return np.array(_pinned_cached(int(k)))
+
+
+def pinned_resonant_B(k: int) -> np.ndarray:
+    """Linear resonant rigidities of the pinned edge, B_i = 4π² / beta_i^4 (B_1 ≈ 0.166, against 3.19 for
+    the clamp)."""
+    return FOUR_PI2 / pinned_omega(k) ** 4
 
 
 def _check_positive_int(name: str, value) -> int:
