@@ -22,6 +22,7 @@ LAYERS = {
     "linear": 0,
     "restart": 1,
     "settle": 1,
+    "dynamics": 1,
     "simulate": 1,
     "analysis": 2,
     "sweep": 3,
