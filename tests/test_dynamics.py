@@ -25,14 +25,23 @@ SMALL = dict(n=16, steps_per_period=100)
 
 
 @cache
-def _periodic(d0=1e-6, n=16, steps_per_period=100, periods=60):
+def _periodic(d0=1e-6, n=16, steps_per_period=100, periods=60, friction_eps=1e-3):
     return lyapunov(**PERIODIC, n=n, steps_per_period=steps_per_period, periods=periods, transient=20, d0=d0,
-                    blocks=6)  # fmt: skip
+                    blocks=6, friction_eps=friction_eps)  # fmt: skip
 
 
 @cache
-def _band(d0=1e-6, n=16, steps_per_period=150):
-    return lyapunov(**BAND, n=n, steps_per_period=steps_per_period, periods=40, transient=40, d0=d0, blocks=5)
+def _band(d0=1e-6, n=16, steps_per_period=150, friction_eps=1e-3):
+    return lyapunov(
+        friction_eps=friction_eps,
+        **BAND,
+        n=n,
+        steps_per_period=steps_per_period,
+        periods=40,
+        transient=40,
+        d0=d0,
+        blocks=5,
+    )
 
 
 def _agree(a, b, sigmas=3.0):
@@ -110,13 +119,17 @@ def test_starts_from_a_settled_trajectory():
     assert _agree(r, _periodic())
 
 
-@pytest.mark.parametrize("change", [dict(d0=1e-5), dict(n=24), dict(steps_per_period=150)])
+@pytest.mark.parametrize(
+    "change", [dict(d0=1e-5), dict(n=24), dict(steps_per_period=150), dict(friction_eps=3e-4)]
+)
 def test_periodic_point_is_stable_under_d0_n_and_dt(change):
     assert _agree(_periodic(**change), _periodic())
 
 
 # at 100 steps a period this point sits on another attractor (lambda_1 = -0.01 +- 0.07 at n = 16): the
 # band is under-resolved there, so its check starts at 150
-@pytest.mark.parametrize("change", [dict(d0=1e-5), dict(n=24), dict(steps_per_period=200)])
+@pytest.mark.parametrize(
+    "change", [dict(d0=1e-5), dict(n=24), dict(steps_per_period=200), dict(friction_eps=3e-4)]
+)
 def test_band_point_is_stable_under_d0_n_and_dt(change):
     assert _agree(_band(**change), _band())
