@@ -19,6 +19,6 @@ def __getattr__(name):
     if name in _LAZY:
         module, attr = _LAZY[name]
         return getattr(import_module(module), attr)
-    if name in ("linear", "analysis", "sweep", "figures", "kernel"):
+    if name in ("linear", "analysis", "dynamics", "sweep", "figures", "kernel"):
         return import_module(f"foilsweep.{name}")
     raise AttributeError(f"module 'foilsweep' has no attribute {name!r}")
