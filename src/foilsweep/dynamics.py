@@ -154,8 +154,10 @@ def lyapunov(
     ``transient=0`` starts measuring right there), then ``periods`` Benettin periods of reference and twin
     (see the module's docstring for the method, the state norm and how friction affects it).
     ``simulate_kwargs`` go to every ``simulate`` call (n, steps_per_period, base, friction_eps, tol, ...).
-    Cost: reference and twin over ``periods`` plus the transient once, i.e. <= 2x the plain run of
-    ``transient + periods`` periods.
+    Cost: reference and twin over ``align + periods`` plus the transient once, one ``simulate`` call per
+    period each (about 10 ms overhead a call): measured 1.7x a plain run of the same length at the same
+    ``tol`` with a transient as long as the measurement, 2.6x with a short one; the tight ``tol`` itself
+    costs about 2x the default's (docs/analysis.md).
 
     ValueError (naming the argument) for d0 <= 0, periods < 2, transient < 0 or blocks outside 2..periods.
     """
