@@ -49,6 +49,8 @@ DEFAULT_STORE = {"shapes": True, "tip": True, "spectrum": True, "phases": 10, "f
 DEFAULT_PERIODICITY = {"max_period": 20, "rtol": 1e-3}
 #: the settle keys a sweep sets (window, max_period and class_rtol come from its window and periodicity)
 DEFAULT_SETTLE = {k: SETTLE_DEFAULTS[k] for k in ("rtol", "drift", "fit", "min_periods")}
+#: what a config's ``dynamics: {}`` means (foilsweep.dynamics; a config without the key computes none)
+DEFAULT_DYNAMICS = {"lyapunov": False, "lyapunov_periods": 50, "floquet": False}
 DEFAULT_DIRECTIONS = ["forward", "backward"]
 
 
@@ -181,6 +183,8 @@ def normalize_config(raw: Any, source: str | None = None) -> dict:
         config["settle"] = {**DEFAULT_SETTLE, **config["settle"]}
         for key in ("rtol", "drift"):
             config["settle"][key] = float(config["settle"][key])
+    if "dynamics" in config:
+        config["dynamics"] = {**DEFAULT_DYNAMICS, **config["dynamics"]}
     config["numerics"] = _resolve_numerics(config.get("numerics", {}), source)
     spp, every = config["numerics"]["steps_per_period"], config["numerics"]["save_every"]
     if "settle" in config and spp % (2 * every):

@@ -154,6 +154,18 @@ def cube_variables(config: dict) -> dict[str, VariableSpec]:
         ),
         "wall_time": VariableSpec((), "float64", "wall-clock time of the point", units="s"),
     }
+    if config.get("dynamics", {}).get("lyapunov"):
+        periods = config["dynamics"]["lyapunov_periods"]
+        v["lyapunov"] = VariableSpec(
+            (),
+            "float64",
+            f"largest Lyapunov exponent of the period-1 map, from the point's final state over {periods} "
+            "more periods (foilsweep.dynamics.lyapunov); NaN if the twin run failed",
+            units="1/heave period",
+        )
+        v["lyapunov_error"] = VariableSpec(
+            (), "float64", "standard error of lyapunov (over block means)", units="1/heave period"
+        )
     if config.get("continuation"):
         v["restart_state"] = VariableSpec(
             (), "object", "final solver state of the point, where its branch resumes (JSON + base64 npz)"

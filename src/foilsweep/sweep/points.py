@@ -110,7 +110,24 @@ def simulate_point(parameters: dict, config: dict, restart: RestartState | None 
         raise ReductionError(
             f"the simulation converged but its reduction failed: {_failure_message(exc)}"
         ) from exc
+    if config.get("dynamics", {}).get("lyapunov"):
+        values.update(lyapunov_values(ds, config))
+    # the state the point's own run ends in: a continuation goes on from there, dynamics or not
     return values, RestartState.of(ds)
+
+
+def lyapunov_values(ds, config: dict) -> dict:
+    """``lyapunov`` and ``lyapunov_error`` of a point from the final state of its trajectory ``ds``
+    (foilsweep.dynamics.lyapunov with ``transient=0`` over ``dynamics.lyapunov_periods``, its own tight
+    solver tolerance, the point's numerics otherwise); NaN when the twin run does not converge."""
+    from foilsweep.dynamics import lyapunov
+
+    periods = int(config["dynamics"]["lyapunov_periods"])
+    try:
+        result = lyapunov(restart=ds, transient=0, periods=periods, blocks=min(5, periods))
+    except ConvergenceError:
+        return {"lyapunov": np.nan, "lyapunov_error": np.nan}
+    return {"lyapunov": np.float64(result.lyapunov), "lyapunov_error": np.float64(result.lyapunov_error)}
 
 
 def settle_options(config: dict) -> dict | None:
