@@ -223,14 +223,14 @@ def test_variable_step_bdf2_is_exact_on_quadratics(omega):
 
 def test_fused_broyden_step_is_the_good_broyden_update():
     # solve's one-pass-fewer update: H y is formed as H F + s because the step was s = -H F_old
-    from foilsweep.kernel._broyden import _broyden_step, _broyden_update
+    from foilsweep.kernel._broyden import _broyden_step
 
     m = 12
     H = RNG.normal(size=(m, m)) + 3 * np.eye(m)
     F_old, F = RNG.normal(size=m), RNG.normal(size=m)
     d = -H @ F_old
-    H_ref = H.copy()
-    assert _broyden_update(H_ref, d.copy(), F - F_old, np.empty(m), np.empty(m))
+    y = F - F_old  # the good-Broyden update written out: H + (s - H y)(s^T H) / (s^T H y)
+    H_ref = H + np.outer(d - H @ y, d @ H) / (d @ H @ y)
     step = d.copy()
     assert _broyden_step(H, step, F, np.empty(m), np.empty(m))
     np.testing.assert_allclose(H, H_ref, rtol=1e-12, atol=1e-12)

@@ -67,40 +67,13 @@ def _max_abs(v):
 
 
 @njit(cache=True)
-def _broyden_update(H, s, y, Hy, sH):
-    m = s.size
-    # one pass over H: Hy = H y and sH = s^T H
-    for i in range(m):
-        sH[i] = 0.0
-    denom = 0.0
-    for i in range(m):
-        acc = 0.0
-        si = s[i]
-        row = H[i]
-        for j in range(m):
-            hij = row[j]
-            acc += hij * y[j]
-            sH[j] += si * hij
-        Hy[i] = acc
-        denom += si * acc
-    if denom == 0.0 or not math.isfinite(denom):
-        return False
-    inv = 1.0 / denom
-    for i in range(m):
-        coef = (s[i] - Hy[i]) * inv
-        row = H[i]
-        for j in range(m):
-            row[j] += coef * sH[j]
-    return True
-
-
-@njit(cache=True)
 def _broyden_step(H, d, F, p, sH):
     """Good-Broyden update of ``H`` after the step ``d`` (taken from H F_old = -d) reached F, and the next
     step -H F with the updated H written into ``d``: one pass over H for p = H F and s^T H, one to update.
 
     With y = F - F_old, H y = p + d, so s - H y = -p and H <- H - p (s^T H) / (s^T H y); the next step is
-    -p (1 - (s^T H F) / (s^T H y)). The same update as ``_broyden_update``, one product with H fewer.
+    -p (1 - (s^T H F) / (s^T H y)). The module docstring's good-Broyden update, one product with H fewer
+    than forming H y and s^T H separately.
     """
     m = d.size
     for i in range(m):
