@@ -236,3 +236,28 @@ def test_pinned_free_beam_roots_are_the_tabulated_ones():
     assert linear.pinned_resonant_B(1)[0] == pytest.approx(0.166, abs=1e-3)
     with pytest.raises(ValueError, match="k must be"):
         linear.pinned_omega(0)
+
+
+def test_forced_tip_amplitude_clamped_agrees_with_the_modal_sum():
+    # two independent methods: a direct 4 x 4 edge-condition solve against the 30-mode expansion
+    B = np.geomspace(0.01, 10.0, 23)
+    direct = linear.forced_tip_amplitude(0.05, B, "clamped")
+    modal = linear.amplitude_curve(0.05, B)
+    np.testing.assert_allclose(direct, modal, rtol=1e-5)
+
+
+def test_forced_tip_amplitude_pinned_rigid_limit_and_resonances():
+    # a stiff pinned rod heaved at the pin turns about its centre of percussion: Y = A (1 - 3x/2)
+    np.testing.assert_allclose(linear.forced_tip_amplitude(0.01, [1e7]), 0.005, rtol=1e-5)
+    # unbounded at tan b = tanh b, finite between
+    for b in linear.pinned_resonant_B(3):
+        near = linear.forced_tip_amplitude(0.01, [b * (1 + 1e-6)])[0]
+        between = linear.forced_tip_amplitude(0.01, [b * 1.3])[0]
+        assert near > 1e3 * between
+
+
+def test_forced_tip_amplitude_names_bad_input():
+    with pytest.raises(ValueError, match="leading_edge"):
+        linear.forced_tip_amplitude(0.01, [1.0], "hinged")
+    with pytest.raises(ValueError, match="B_values"):
+        linear.forced_tip_amplitude(0.01, [0.0])

@@ -427,3 +427,37 @@ def amplitude_curve(A: float, B_values, modes: int = 30) -> np.ndarray:
         out = np.abs(A + coef @ tips)
     resonant = np.any(np.abs(lam - FOUR_PI2) <= _RESONANCE_RTOL * FOUR_PI2, axis=-1)
     return np.where(resonant, np.inf, out)
+
+
+def forced_tip_amplitude(A: float, B_values, leading_edge: str = "pinned") -> np.ndarray:
+    """Amplitude of the free end's periodic linear motion (mu = 0) for a heave y(0, t) = A sin 2πt, solved
+    directly rather than by modes: y = Y(x) sin 2πt with B Y'''' = 4π² Y, Y(0) = A, and Y'(0) = 0
+    (``"clamped"``) or Y''(0) = 0 (``"pinned"``, torque-free), Y''(1) = Y'''(1) = 0 at the free end.
+
+    Y is a combination of cosh, sinh, cos, sin of beta x with beta = (4π² / B)^(1/4); the four edge
+    conditions are a 4 x 4 linear system, singular at the resonances (``resonant_B``,
+    ``pinned_resonant_B``), where the entry is ``inf``. As B -> infinity the pinned foil becomes a rigid
+    rod turning about its centre of percussion, Y = A (1 - 3x/2), so the free end moves with amplitude A / 2.
+    """
+    A = _check_finite("A", A)
+    if leading_edge not in ("clamped", "pinned"):
+        raise ValueError(f"leading_edge must be 'clamped' or 'pinned', got {leading_edge!r}")
+    B_values = np.asarray(B_values, dtype=float)
+    if np.any(~np.isfinite(B_values)) or np.any(B_values <= 0):
+        raise ValueError("B_values must be positive and finite")
+    out = np.empty(B_values.shape)
+    for index, B in np.ndenumerate(B_values):
+        b = (FOUR_PI2 / B) ** 0.25
+        # rows: the basis cosh, sinh, cos, sin (of b x) and its x-derivatives divided by b^order
+        ch, sh, c, s = np.cosh(b), np.sinh(b), np.cos(b), np.sin(b)
+        edge_row = [0.0, 1.0, 0.0, 1.0] if leading_edge == "clamped" else [1.0, 0.0, -1.0, 0.0]
+        matrix = np.array([[1.0, 0.0, 1.0, 0.0], edge_row, [ch, sh, -c, -s], [sh, ch, s, -c]])
+        rhs = np.array([A, 0.0, 0.0, 0.0])
+        # scale by cosh b so the system stays well conditioned at large b (short waves, small B)
+        matrix[2:] /= ch
+        if abs(np.linalg.det(matrix)) < 1e-13:
+            out[index] = np.inf
+            continue
+        coef = np.linalg.solve(matrix, rhs)
+        out[index] = abs(coef @ np.array([ch, sh, c, s]))
+    return out
