@@ -160,7 +160,31 @@ def cubes_for(label: str) -> dict:
         "boundarylayer": lambda: dict(cube=c(0.1, 10.0, [10, 30, 100, 300], mu_f=[0.01], base="free", n=32)),
         "SwimBvsA": lambda: dict(cube=c([0.03, 0.1, 0.3], B_LOG * 10, [1, 100], mu_f=[0.01], base="free")),
         "SwimModeA": lambda: dict(cube=c(0.3, [1.8, 2.5], 1.0, mu_f=[0.01], base="free")),
+        "pinnedscaling": lambda: dict(
+            cube=c(0.1, [1, 10], [1, 10, 100, 1000, 10000], mu_f=[0.01], base="free"),
+            pinned_cube=c(0.1, [1, 10], [1, 10, 100, 1000, 10000], mu_f=[0.01], base="free", seed=1),
+            short_cube=c(0.1, [1, 10], [1, 10, 100, 1000], mu_f=[0.01], base="free", seed=2),
+            pinned_short_cube=c(0.1, [1, 10], [1, 10, 100, 1000], mu_f=[0.01], base="free", seed=3),
+            layer_cube=c(0.1, 10.0, [10, 100, 1000], mu_f=[0.01], base="free", n=32),
+        ),
+        "pitchmap": lambda: dict(cube=pitch_cube()),
+        "pinnedresonance": lambda: dict(
+            cube=c([0.01, 0.1], np.geomspace(0.002, 3.0, 20), 0.1, failed=[(1, 3, 0)])
+        ),
     }[label]()
+
+
+def pitch_cube(pitch=(0.0, 0.1, 0.3, 0.6), phase=(-np.pi, -np.pi / 2, 0.0, np.pi / 2, np.pi)) -> xr.Dataset:
+    """A free-base cube with pitch and pitch_phase dims whose efficiency peaks at (0.3, -pi/2) by
+    construction: speed 1 + 2 g, power 1 + g^2 with g a bump there (speed / power is largest at g = 1)."""
+    base = make_cube(0.1, 10.0, [100.0, 1000.0], mu_f=[0.01], base="free")
+    cube = base.expand_dims(pitch=np.asarray(pitch), pitch_phase=np.asarray(phase)).copy(deep=True)
+    pp, ph = np.meshgrid(np.asarray(pitch), np.asarray(phase), indexing="ij")
+    bump = np.exp(-(((pp - 0.3) / 0.15) ** 2) - ((np.angle(np.exp(1j * (ph + np.pi / 2)))) / 0.8) ** 2)
+    g = xr.DataArray(bump, dims=("pitch", "pitch_phase"))
+    cube["speed"] = (1 + 2 * g) * cube["mu_t"] ** 0.25
+    cube["mean_power"] = (1 + g**2) * cube["mu_t"] ** (5 / 12)
+    return cube.transpose("A", "B", "mu_t", "mu_f", "pitch", "pitch_phase", ...)
 
 
 PANELS = {
@@ -178,6 +202,9 @@ PANELS = {
     "boundarylayer": 3,
     "SwimBvsA": 4,
     "SwimModeA": 2,
+    "pinnedscaling": 9,  # settled (a-c), short (d-f), the pinned layer (g-i)
+    "pitchmap": 6,  # -u, P, -u / P for each of two mu_t
+    "pinnedresonance": 1,
 }
 
 

@@ -1,4 +1,5 @@
-"""The paper's figures: one plotting function per figure label, each returning a matplotlib Figure.
+"""The paper's figures and ours beyond it: one plotting function per figure label, each returning a
+matplotlib Figure.
 
 ``FIGURES`` maps every label of FIGURES.md (without ``fig:``) to its function; the workflow's figure rule
 looks the function up here. All figures share ``foilsweep.mplstyle``. The numbers behind them (scaling and
@@ -17,6 +18,7 @@ from foilsweep.analysis.cubes import (
 )
 
 from ._common import PAPER_MARKERS, paper_style, state_label, state_style, style_path
+from .edges import plot_pinnedresonance, plot_pinnedscaling, plot_pitchmap
 from .fixed import (
     plot_FreqMu1A03,
     plot_periodiag,
@@ -50,6 +52,10 @@ FIGURES = {
     "boundarylayer": plot_boundarylayer,
     "SwimBvsA": plot_SwimBvsA,
     "SwimModeA": plot_SwimModeA,
+    # beyond the paper (issue 12)
+    "pinnedscaling": plot_pinnedscaling,
+    "pitchmap": plot_pitchmap,
+    "pinnedresonance": plot_pinnedresonance,
 }
 
 
