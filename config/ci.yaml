@@ -34,3 +34,10 @@ profiles:
       boundary_layer: {grid: {mu_t: [10.0, 100.0]}, numerics: {n: 24, steps_per_period: 100}, store: {phases: 4}}
       swim_A: {grid: {A: [0.1, 0.3], B: [1.0, 10.0]}}
       swim_modes_A: {store: {phases: 4}}
+      clamped_scaling: {grid: {B: [10.0], mu_t: [10.0, 1000.0]}}
+      pinned_scaling: {grid: {B: [10.0], mu_t: [10.0, 1000.0]}}
+      clamped_scaling_short: {grid: {B: [10.0], mu_t: [10.0, 1000.0]}}
+      pinned_scaling_short: {grid: {B: [10.0], mu_t: [10.0, 1000.0]}}
+      pinned_layer: {grid: {mu_t: [100.0, 1000.0]}, numerics: {n: 24, steps_per_period: 100}, store: {phases: 4}}
+      pitch_map: {grid: {mu_t: [100.0], pitch: [0.0, 0.3], pitch_phase: [-1.5, 1.5]}}
+      pinned_resonance: {grid: {A: [0.01], B: [0.05, 0.2]}}

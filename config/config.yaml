@@ -6,7 +6,8 @@ profile: quick
 results: results       # every output goes under here (config/paper.yaml: results/paper, the committed gallery)
 
 figures: [lincomp, lmcompA, periodiag, FreqMu1A0.3, periodorbit, periodiagA, resonancemu, resonanceA,
-          SwimBvsMut, SwimMode, mutscaling, boundarylayer, SwimBvsA, SwimModeA]
+          SwimBvsMut, SwimMode, mutscaling, boundarylayer, SwimBvsA, SwimModeA,
+          pinnedscaling, pitchmap, pinnedresonance]
 
 dask:
   scheduler: null        # null: local cluster per sweep job; tcp://host:8786: a running scheduler; synchronous
@@ -114,5 +115,40 @@ profiles:
         periods: 60
         window: 20
       swim_modes_A:
+        periods: 80
+        window: 20
+      # beyond the paper (issue 12): the leading edge
+      clamped_scaling:
+        grid:
+          mu_t: {start: 1.0, stop: 10000.0, num: 9}  # half decades
+        periods: 160                               # the cap (settled runs)
+        window: 20
+      pinned_scaling:
+        grid:
+          mu_t: {start: 1.0, stop: 10000.0, num: 9}
+        periods: 160
+        window: 20
+      clamped_scaling_short:
+        grid:
+          mu_t: {start: 1.0, stop: 10000.0, num: 9}
+      pinned_scaling_short:
+        grid:
+          mu_t: {start: 1.0, stop: 10000.0, num: 9}
+      pinned_layer:
+        grid:
+          mu_t: [100.0, 1000.0, 10000.0]
+        numerics: {n: 64, steps_per_period: 400}
+        periods: 160
+        window: 20
+      pitch_map:
+        grid:
+          pitch: {start: 0.0, stop: 0.6, num: 4}
+          pitch_phase: {num: 9}
+        periods: 120
+        window: 20
+      pinned_resonance:
+        grid:
+          A: [0.01, 0.1]
+          B: {num: 30}
         periods: 80
         window: 20

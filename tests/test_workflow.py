@@ -219,7 +219,7 @@ def test_dry_run_on_the_ci_profile(tmp_path):
     out = result.stdout + result.stderr
     for rule, count in (
         ("cube", len(paths.all_sweeps())),
-        ("figure", 14),
+        ("figure", len(paths.FIGURE_INPUTS)),
         ("fit", len(paths.FIT_INPUTS)),
         ("report", 1),
     ):

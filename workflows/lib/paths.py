@@ -71,6 +71,16 @@ FIGURE_INPUTS: dict[str, dict[str, str | list[str]]] = {
     "boundarylayer": {"cube": "boundary_layer"},
     "SwimBvsA": {"cube": "swim_A"},
     "SwimModeA": {"cube": "swim_modes_A"},
+    # beyond the paper (issue 12): the leading edge
+    "pinnedscaling": {
+        "cube": "clamped_scaling",
+        "pinned_cube": "pinned_scaling",
+        "short_cube": "clamped_scaling_short",
+        "pinned_short_cube": "pinned_scaling_short",
+        "layer_cube": "pinned_layer",
+    },
+    "pitchmap": {"cube": "pitch_map"},
+    "pinnedresonance": {"cube": "pinned_resonance"},
 }
 
 # The code behind each figure, as paths inside the foilsweep package: the figure rule's code inputs, so
@@ -101,10 +111,13 @@ FIGURE_CODE: dict[str, tuple[str, ...]] = {
     "boundarylayer": ("figures/free.py",),
     "SwimBvsA": ("figures/free.py",),
     "SwimModeA": ("figures/free.py",),
+    "pinnedscaling": ("figures/edges.py", "figures/free.py", "analysis/edges.py"),
+    "pitchmap": ("figures/edges.py", "figures/free.py", "analysis/edges.py"),
+    "pinnedresonance": ("figures/edges.py", "figures/free.py", "analysis/edges.py"),
 }
 # The code behind every fit (workflows/scripts/fit.py reads cubes only through these; it imports nothing
 # from foilsweep.figures).
-FIT_CODE = ("analysis/cubes.py", "analysis/derived.py", "analysis/paper.py")
+FIT_CODE = ("analysis/cubes.py", "analysis/derived.py", "analysis/paper.py", "analysis/edges.py")
 
 
 def figure_code(label: str) -> list[str]:
@@ -121,6 +134,15 @@ FIT_INPUTS: dict[str, dict[str, str]] = {
     "swimming": {"cube": "swim_mu_t"},
     "scaling": {"cube": "mut_scaling", "short": "mut_scaling_short"},
     "boundary_layer": {"cube": "boundary_layer"},
+    "leading_edge": {
+        "cube": "clamped_scaling",
+        "pinned": "pinned_scaling",
+        "short": "clamped_scaling_short",
+        "pinned_short": "pinned_scaling_short",
+        "layer": "pinned_layer",
+        "pitch": "pitch_map",
+        "resonance": "pinned_resonance",
+    },
 }
 
 

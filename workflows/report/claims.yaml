@@ -92,3 +92,30 @@ SwimModeA:
   claim: >
     Leading and trailing edges move in opposite directions in the reverse mode, the same direction at
     resonance.
+# Beyond the paper (issue 12; labels are ours, FIGURES.md "Beyond the paper"). "claim" is what the paper
+# says or hypothesises about the question; our answer is the report's "Beyond the paper" section.
+pinnedscaling:
+  title: "pinnedscaling - clamped against pinned leading edges at large mu_t (beyond the paper)"
+  panels: >
+    (a)-(c) -u, P and -u / P vs mu_t, clamped beside pinned, settled runs; (d)-(f) the same on 50-period
+    runs; (g)-(i) the pinned boundary layer: curvature envelope vs x and vs x mu_t^(1/3), |d_x^4 y| mu_t^(-2/3)
+  case: "free, A = 0.1, mu_f = 0.01, B in {1, 10}, mu_t from 1 to 10^4; layer at B = 1"
+  claim: >
+    (Hypothesis, not tested in the paper.) "Other leading edge conditions, such as a pinned leading edge
+    (zero curvature), may lead to different scalings and perhaps higher locomotor efficiency"; the clamped
+    input power scaling "depends on the clamped boundary condition, which sets the slope to zero".
+pitchmap:
+  title: "pitchmap - a pitching clamp over pitch amplitude x phase (beyond the paper)"
+  panels: "-u, P and -u / P over pitch (rad) x pitch phase (rad), one row per mu_t; star: the most efficient point"
+  case: "free, clamped edge pitching theta(0, t) = pitch sin(2 pi t + phase), A = 0.1, B = 10, mu_f = 0.01, mu_t in {100, 1000}"
+  claim: >
+    (Hypothesis.) "For more advantageous choices of leading edge heaving and pitching, the passive elastic
+    foil could approach the optimal foil's performance", whose input power does not grow with mu_t while the
+    clamped foil's grows as mu_t^(5/12).
+pinnedresonance:
+  title: "pinnedresonance - resonances of the pinned foil (beyond the paper)"
+  panels: "A_v / A vs B, one curve per A, with the linear frictionless response dashed and the linear B_i marked"
+  case: "fixed, pinned leading edge, mu = 0.1, A in {0.01, 0.03, 0.1}"
+  claim: >
+    (Not in the paper.) Linear theory: the pinned-free beam's modes are tan beta = tanh beta beside a rigid
+    rotation about the pin, so its first heave resonance is at B_1 = 4 pi^2 / beta_1^4 = 0.166 (3.19 clamped).

@@ -29,12 +29,15 @@ properties:
     minLength: 1
     default: results
   figures:
-    description: Figure labels to build (FIGURES.md labels without `fig:`); default all fourteen.
+    description: >
+      Figure labels to build (FIGURES.md labels without `fig:`); default all of them: the paper's fourteen
+      and the three beyond it (pinnedscaling, pitchmap, pinnedresonance).
     type: array
     uniqueItems: true
     items:
       enum: [lincomp, lmcompA, periodiag, FreqMu1A0.3, periodorbit, periodiagA, resonancemu, resonanceA,
-             SwimBvsMut, SwimMode, mutscaling, boundarylayer, SwimBvsA, SwimModeA]
+             SwimBvsMut, SwimMode, mutscaling, boundarylayer, SwimBvsA, SwimModeA, pinnedscaling, pitchmap,
+             pinnedresonance]
   dask:
     description: How each sweep job runs its points.
     type: object

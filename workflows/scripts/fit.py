@@ -19,7 +19,7 @@ import numpy as np
 
 import foilsweep
 from foilsweep import linear
-from foilsweep.analysis import paper
+from foilsweep.analysis import edges, paper
 from foilsweep.analysis.cubes import (
     boundary_layer_curves,
     boundary_layer_fits,
@@ -330,6 +330,176 @@ def fit_boundary_layer(cube, options) -> list[dict]:
     ]
 
 
+def _edge_quantities(prefix: str, fits: dict, protocol: str, paper_checks: bool) -> list[dict]:
+    out = []
+    for b, by_key in fits.items():
+        for key, label in (("speed", "-u"), ("power", "P"), ("efficiency", "-u / P")):
+            fit = by_key[key]
+            claim = {"speed": paper.SPEED_EXPONENT, "power": paper.POWER_EXPONENT}.get(key)
+            compare = claim.comparison() if (claim is not None and paper_checks) else {}
+            out.append(
+                quantity(
+                    f"{prefix}.B{fmt(b)}.{key}_exponent",
+                    f"exponent of {label} vs mu_t, B = {fmt(b)}, {protocol}",
+                    fit["exponent"],
+                    interval=fit["interval"],
+                    note=f"{fit['points']} points",
+                    **compare,
+                )
+            )
+    return out
+
+
+def fit_leading_edge(cube, pinned, short, pinned_short, layer, pitch, resonance, options) -> list[dict]:
+    """Beyond the paper (issue 12): clamped against pinned exponents on both protocols, efficiency ratios,
+    the pinned boundary layer against its prediction (docs/leading_edge.md), the pitch map's optimum and the
+    pinned resonances against tan b = tanh b."""
+    lo = float(options.get("edge_mu_t_min", 100.0))
+    short_range = paper.SCALING_MU_T_RANGE
+    out = []
+    for edge, settled_cube, short_cube in (("clamped", cube, short), ("pinned", pinned, pinned_short)):
+        out += _edge_quantities(
+            f"edges.{edge}.settled",
+            edges.edge_scaling_fits(settled_cube, lo),
+            f"{edge}, settled, mu_t >= {fmt(lo)}",
+            paper_checks=edge == "clamped",
+        )
+        out += _edge_quantities(
+            f"edges.{edge}.short",
+            edges.edge_scaling_fits(short_cube, *short_range),
+            f"{edge}, {short_cube.attrs.get('periods', '?')} periods, mu_t in "
+            f"[{fmt(short_range[0])}, {fmt(short_range[1])}]",
+            paper_checks=edge == "clamped",
+        )
+    clamped_eff = edges.efficiency(only(cube, keep=("B", "mu_t")))
+    pinned_eff = edges.efficiency(only(pinned, keep=("B", "mu_t")))
+    for b in values(clamped_eff, "B"):
+        c, p = clamped_eff.sel(B=b), pinned_eff.sel(B=b, method="nearest")
+        both = np.isfinite(c.values) & np.isfinite(p.values)
+        if not both.any():
+            continue
+        i = int(np.nonzero(both)[0][-1])
+        m = float(c["mu_t"].values[i])
+        out += [
+            quantity(
+                f"edges.clamped.B{fmt(b)}.efficiency_top",
+                f"clamped -u / P at mu_t = {fmt(m)}, B = {fmt(b)}",
+                c.values[i],
+                note="settled",
+            ),
+            quantity(
+                f"edges.pinned.B{fmt(b)}.efficiency_top",
+                f"pinned -u / P at mu_t = {fmt(m)}, B = {fmt(b)}",
+                p.values[i],
+                note="settled",
+            ),
+            quantity(
+                f"edges.B{fmt(b)}.efficiency_ratio",
+                f"pinned / clamped -u / P at mu_t = {fmt(m)}, B = {fmt(b)}",
+                p.values[i] / c.values[i],
+                note="settled; > 1: the pin is more efficient",
+            ),
+        ]
+    profiles = edges.pinned_layer_profiles(layer)
+    if len(profiles) >= 2:
+        numbers = edges.pinned_layer_fits(profiles)
+        for key, label, predicted in (
+            ("width", "width of the pinned layer (curvature reaching half its largest value)", "-1/3"),
+            ("third", "|y_xxx| at the pinned edge (heave-force amplitude / B)", "1/3"),
+            ("fourth", "|y_xxxx| at the pinned edge", "2/3"),
+            ("curvature", "largest curvature on x <= 0.5", "0"),
+        ):
+            fit = numbers[f"{key}_exponent"]
+            out.append(
+                quantity(
+                    f"pinned_layer.{key}_exponent",
+                    f"exponent of the {label} vs mu_t",
+                    fit["exponent"],
+                    interval=fit["interval"],
+                    note=f"predicted {predicted} (docs/leading_edge.md)",
+                )
+            )
+        out.append(
+            quantity(
+                "pinned_layer.collapse_ratio",
+                "spread of the curvature envelope on x mu_t^(1/3) / its spread on x",
+                numbers["collapse_scaled"] / numbers["collapse_raw"],
+                note=f"< 1: the layer coordinate collapses them; on x mu_t^(1/3) <= {numbers['xi_max']:.3g}",
+            )
+        )
+    summary = edges.pitch_summary(pitch)
+    pitch_B = float(only(pitch, keep=("mu_t", "pitch", "pitch_phase"))["B"].values)
+    for m, best in summary["by_mu_t"].items():
+        if best is None:
+            continue
+        near = [b for b in values(pinned_eff, "B") if math.isclose(b, pitch_B, rel_tol=1e-9)]
+        at = pinned_eff.sel(B=near[0]).sel(mu_t=m, method="nearest") if near else None
+        if at is not None and math.isclose(float(at["mu_t"]), m, rel_tol=1e-6):
+            out.append(
+                quantity(
+                    f"pitch.mu_t{fmt(m)}.pinned_efficiency",
+                    f"pinned -u / P at the map's B = {fmt(pitch_B)}, mu_t = {fmt(m)}",
+                    float(at),
+                    note="settled (pinned_scaling)",
+                )
+            )
+        where = f"pitch {best['pitch']:.3g} rad, phase {best['pitch_phase']:.3g} rad"
+        out += [
+            quantity(
+                f"pitch.mu_t{fmt(m)}.best_efficiency",
+                f"best -u / P over the pitch map, mu_t = {fmt(m)}",
+                best["efficiency"],
+                note=where,
+            ),
+            quantity(
+                f"pitch.mu_t{fmt(m)}.gain",
+                f"best / pitch-0 -u / P, mu_t = {fmt(m)}",
+                best["gain"],
+                note=f"pitch 0: {best['zero_efficiency']:.4g}",
+            ),
+            quantity(
+                f"pitch.mu_t{fmt(m)}.best_pitch",
+                f"pitch of the best point, mu_t = {fmt(m)}",
+                best["pitch"],
+                note=f"phase {best['pitch_phase']:.3g} rad",
+            ),
+        ]
+    for key, label in (
+        ("power_exponent_zero", "P exponent between the map's mu_t, pitch 0"),
+        ("power_exponent_best", "P exponent between the map's mu_t, at the best point of the larger mu_t"),
+        ("speed_exponent_zero", "-u exponent between the map's mu_t, pitch 0"),
+        ("speed_exponent_best", "-u exponent between the map's mu_t, at the best point of the larger mu_t"),
+    ):
+        if key in summary:
+            claim = paper.POWER_EXPONENT if key.startswith("power") else paper.SPEED_EXPONENT
+            out.append(
+                quantity(
+                    f"pitch.{key}", label, summary[key], note=f"paper (clamped, pitch 0): {claim.value:.4g}"
+                )
+            )
+    if "wrap_mismatch" in summary:
+        out.append(
+            quantity(
+                "pitch.wrap_mismatch",
+                "largest relative -u difference between phase -pi and pi",
+                summary["wrap_mismatch"],
+                note="the same motion: a check of the map, ~0 expected",
+            )
+        )
+    for a, rows in edges.pinned_resonance_peaks(resonance).items():
+        for row in rows:
+            out.append(
+                quantity(
+                    f"pinned_resonance.A{fmt(a)}.mode{row['mode']}.shift",
+                    f"(B_peak / B_{row['mode']} - 1), pinned, A = {fmt(a)}",
+                    math.nan if row["shift"] is None else row["shift"],
+                    note=f"linear B_{row['mode']} = {row['B_linear']:.4g}"
+                    + ("" if row["shift"] is not None else "; no peak within a factor 2.5"),
+                )
+            )
+    return out
+
+
 FITS = {
     "lincomp": fit_lincomp,
     "periodorbit": fit_periodorbit,
@@ -338,6 +508,7 @@ FITS = {
     "swimming": fit_swimming,
     "scaling": fit_scaling,
     "boundary_layer": fit_boundary_layer,
+    "leading_edge": fit_leading_edge,
 }
 
 

@@ -108,6 +108,104 @@ def _job_seconds(paths: list[str]) -> dict[str, tuple[float, float]]:
     return out
 
 
+BEYOND_FIGURES = ("pinnedscaling", "pitchmap", "pinnedresonance")
+
+
+def _q(record: dict, key: str) -> float:
+    for q in record["quantities"]:
+        if q["key"] == key:
+            return q["value"] if q["value"] is not None else math.nan
+    return math.nan
+
+
+def _exp(record: dict, key: str) -> str:
+    """ "0.25 [0.2, 0.3]" for a fitted exponent, "n/a" where the fit had too few points."""
+    for q in record["quantities"]:
+        if q["key"] == key and q["value"] is not None and math.isfinite(q["value"]):
+            return f"{q['value']:.2f} {_interval_cell(q)}"
+    return "n/a"
+
+
+def beyond_the_paper(record: dict, figures: list[str]) -> list[str]:
+    """The paper's closing hypothesis answered from the leading_edge fit: does the pinned edge change the
+    scalings, and which leading-edge motion is the most efficient at large mu_t. Every number is read from
+    the fit; the wording follows the numbers' signs, not a conclusion written in advance."""
+    lines = ["## Beyond the paper: the leading edge", ""]
+    b_keys = sorted(
+        {q["key"].split(".")[1] for q in record["quantities"] if q["key"].endswith(".efficiency_ratio")},
+        key=lambda k: float(k[1:]),
+    )
+    ratios = {b: _q(record, f"edges.{b}.efficiency_ratio") for b in b_keys}
+    parts = []
+    for b in b_keys:
+        c, p = (f"edges.{edge}.settled.{b}" for edge in ("clamped", "pinned"))
+        parts.append(
+            f"at B = {b[1:]} the clamped foil's -u and P grow as mu_t^{_exp(record, c + '.speed_exponent')}"
+            f" and mu_t^{_exp(record, c + '.power_exponent')}, the pinned foil's as"
+            f" mu_t^{_exp(record, p + '.speed_exponent')} and mu_t^{_exp(record, p + '.power_exponent')}"
+        )
+    if parts:
+        lines.append(
+            "**Does a pinned (torque-free) leading edge change the scalings?** On settled runs over"
+            f" mu_t >= {record.get('options', {}).get('edge_mu_t_min', 100)}: " + "; ".join(parts) + "."
+        )
+    finite = {b: r for b, r in ratios.items() if math.isfinite(r)}
+    if finite:
+        words = ", ".join(f"{r:.2f} x at B = {b[1:]}" for b, r in finite.items())
+        verdict = (
+            "more"
+            if all(r > 1 for r in finite.values())
+            else "less"
+            if all(r < 1 for r in finite.values())
+            else "not uniformly more or less"
+        )
+        lines[-1] += (
+            f" At the largest mu_t the pinned foil is {verdict} efficient than the clamped one (-u / P,"
+            f" pinned over clamped: {words})."
+        )
+    width = _exp(record, "pinned_layer.width_exponent")
+    if width != "n/a":
+        lines[-1] += (
+            f" The pinned boundary layer's width scales as mu_t^{width} (predicted -1/3), |y_xxx| at the edge"
+            f" as mu_t^{_exp(record, 'pinned_layer.third_exponent')} (predicted 1/3 if the outer wave stops"
+            f" changing), |y_xxxx| as mu_t^{_exp(record, 'pinned_layer.fourth_exponent')} (predicted 2/3);"
+            " docs/leading_edge.md derives these."
+        )
+    pitch_mu = sorted(
+        {q["key"].split(".")[1] for q in record["quantities"] if q["key"].startswith("pitch.mu_t")},
+        key=lambda k: float(k[4:]),
+    )
+    if pitch_mu:
+        top = pitch_mu[-1]
+        best = _q(record, f"pitch.{top}.best_efficiency")
+        gain = _q(record, f"pitch.{top}.gain")
+        pinned = _q(record, f"pitch.{top}.pinned_efficiency")
+        where = next(
+            (q["note"] for q in record["quantities"] if q["key"] == f"pitch.{top}.best_efficiency"), ""
+        )
+        text = (
+            f"**Which leading-edge motion is the most efficient at large mu_t?** On the pitch map at mu_t ="
+            f" {top[4:]}, the best pitching clamp ({where}) reaches -u / P = {best:.3g}, {gain:.2f} x the"
+            " paper's clamp (pitch 0)"
+        )
+        if math.isfinite(pinned):
+            rank = "above" if best > pinned else "below"
+            text += f", {rank} the pinned edge's {pinned:.3g} at the same B and mu_t"
+        grow_best, grow_zero = (
+            _q(record, "pitch.power_exponent_best"),
+            _q(record, "pitch.power_exponent_zero"),
+        )
+        text += (
+            f". Between the map's two mu_t its power grows as mu_t^{grow_best:.2f}, the paper's clamp's as"
+            f" mu_t^{grow_zero:.2f} (paper: 5/12 = 0.417)."
+        )
+        lines += ["", text]
+    shown = [f for f in BEYOND_FIGURES if f in figures]
+    if shown:
+        lines += ["", "Figures: " + ", ".join(f"[{f}](figures/{f}.png)" for f in shown) + "."]
+    return lines + [""]
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--claims", required=True)
@@ -160,6 +258,11 @@ def main(argv=None) -> int:
                 f"{cell(_paper_cell(q))} | {mark(q)} | {cell(q.get('note') or '')} |"
             )
         lines.append("")
+    for path in args.fits:
+        with open(path) as handle:
+            record = json.load(handle)
+        if record["fit"] == "leading_edge":
+            lines += beyond_the_paper(record, args.figures)
     lines += ["## Figures", ""]
     for label in args.figures:
         claim = claims.get(label, {})
