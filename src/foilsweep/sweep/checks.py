@@ -42,13 +42,6 @@ def semantic_problems(obj: dict) -> list[str]:
             )
         if _is_int(window) and window < 2:
             problems.append(f"settle: needs a window of at least 2 periods to compare, got window {window}")
-    dynamics = obj.get("dynamics")
-    if isinstance(dynamics, dict) and dynamics.get("floquet") is True:
-        problems.append(
-            "dynamics.floquet: Floquet multipliers are not implemented yet (issue 13); the cube's "
-            "contraction variable has the leading multiplier's modulus of periodic states, and "
-            "dynamics.lyapunov the largest Lyapunov exponent"
-        )
     if _is_int(spp) and _is_int(every) and spp >= 1 and every >= 1:
         problems.extend(
             f"numerics.{key}: {message}"

@@ -154,18 +154,22 @@ def cube_variables(config: dict) -> dict[str, VariableSpec]:
         ),
         "wall_time": VariableSpec((), "float64", "wall-clock time of the point", units="s"),
     }
-    if config.get("dynamics", {}).get("lyapunov"):
-        periods = config["dynamics"]["lyapunov_periods"]
+    dynamics = config.get("dynamics", {})
+    if dynamics.get("lyapunov") or dynamics.get("floquet"):
+        periods = dynamics["lyapunov_periods"]
+        which = "" if dynamics.get("lyapunov") else " (with floquet only: of the non-periodic points)"
         v["lyapunov"] = VariableSpec(
             (),
             "float64",
             f"largest Lyapunov exponent of the period-1 map, from the point's final state over {periods} "
-            "more periods (foilsweep.dynamics.lyapunov); NaN if the twin run failed",
+            f"more periods (foilsweep.dynamics.lyapunov){which}; NaN if the twin run failed or not computed",
             units="1/heave period",
         )
         v["lyapunov_error"] = VariableSpec(
             (), "float64", "standard error of lyapunov (over block means)", units="1/heave period"
         )
+    if dynamics.get("floquet"):
+        v.update(_floquet_variables())
     if config.get("continuation"):
         v["restart_state"] = VariableSpec(
             (), "object", "final solver state of the point, where its branch resumes (JSON + base64 npz)"
@@ -180,6 +184,64 @@ def cube_variables(config: dict) -> dict[str, VariableSpec]:
         v["tip_y"] = VariableSpec(("sample",), "float64", "free-end y over the window")
         v["tip_y_t"] = VariableSpec(("sample",), "float64", "free-end vertical velocity y_t over the window")
     return v
+
+
+def _floquet_variables() -> dict[str, VariableSpec]:
+    from ..dynamics import DYNAMICS_CLASSES, FLOQUET_KINDS, ROTATION_TOL, SIGMAS
+
+    return {
+        "dynamics": VariableSpec(
+            (),
+            "int8",
+            "state class of the point (foilsweep.dynamics.classify)",
+            extra=(
+                ("flag_values", list(range(len(DYNAMICS_CLASSES)))),
+                ("flag_meanings", " ".join(DYNAMICS_CLASSES)),
+                (
+                    "comment",
+                    "periodic: period > 0; chaotic: lyapunov > "
+                    f"{SIGMAS:g} lyapunov_error + ln(P)/P (P = lyapunov_periods); quasiperiodic: |lyapunov| "
+                    f"within that and rotation_error < {ROTATION_TOL:g}; unsettled: otherwise; failed: the "
+                    "twin runs failed",
+                ),
+            ),
+        ),
+        "rotation_number": VariableSpec(
+            (),
+            "float64",
+            "rotation number of the free end's stroboscopic section around its centre, turns per heave "
+            "period in [0, 1) (weighted Birkhoff average; exactly p/N for a period-N state); NaN where "
+            "undefined",
+        ),
+        "rotation_error": VariableSpec(
+            (),
+            "float64",
+            "difference of the rotation number's weighted averages over the two halves of the section "
+            "(its convergence; 0 for a periodic state)",
+        ),
+        "floquet_modulus": VariableSpec(
+            (),
+            "float64",
+            "modulus of the leading Floquet multiplier of the periodic state's N-period map (Arnoldi on "
+            "twin runs, foilsweep.dynamics.floquet); NaN when not periodic or its runs failed",
+        ),
+        "floquet_kind": VariableSpec(
+            (),
+            "int8",
+            "kind of the leading Floquet multiplier",
+            extra=(
+                ("flag_values", list(range(len(FLOQUET_KINDS)))),
+                ("flag_meanings", " ".join(FLOQUET_KINDS)),
+            ),
+        ),
+        "floquet_angle": VariableSpec(
+            (),
+            "float64",
+            "argument |arg rho| of the leading Floquet multiplier in [0, pi] (0 real positive, pi real "
+            "negative); NaN when not periodic",
+            units="rad",
+        ),
+    }
 
 
 def protocol_text(config: dict) -> str:

@@ -21,6 +21,7 @@ __all__ = [
     "PointFunction",
     "decode_state",
     "encode_state",
+    "floquet_values",
     "run_link",
     "run_single",
     "settle_options",
@@ -110,7 +111,10 @@ def simulate_point(parameters: dict, config: dict, restart: RestartState | None 
         raise ReductionError(
             f"the simulation converged but its reduction failed: {_failure_message(exc)}"
         ) from exc
-    if config.get("dynamics", {}).get("lyapunov"):
+    dynamics = config.get("dynamics", {})
+    if dynamics.get("floquet"):
+        values.update(floquet_values(ds, config, int(values["period"])))
+    elif dynamics.get("lyapunov"):
         values.update(lyapunov_values(ds, config))
     # the state the point's own run ends in: a continuation goes on from there, dynamics or not
     return values, RestartState.of(ds)
@@ -128,6 +132,35 @@ def lyapunov_values(ds, config: dict) -> dict:
     except ConvergenceError:
         return {"lyapunov": np.nan, "lyapunov_error": np.nan}
     return {"lyapunov": np.float64(result.lyapunov), "lyapunov_error": np.float64(result.lyapunov_error)}
+
+
+def floquet_values(ds, config: dict, period: int) -> dict:
+    """The cube's ``dynamics``, ``rotation_number``, ``rotation_error``, ``floquet_*`` and ``lyapunov*``
+    values of a point from its trajectory ``ds`` and its ``period`` over the window:
+    foilsweep.dynamics.characterise (Floquet multipliers of a periodic state; lambda_1, the class and the
+    rotation number of the others; lambda_1 of periodic states too with ``dynamics.lyapunov``). Values a
+    state does not have are NaN (kind ``undefined``)."""
+    from foilsweep.dynamics import DYNAMICS_CLASSES, FLOQUET_KINDS, characterise
+
+    dynamics = config["dynamics"]
+    summary = characterise(
+        ds,
+        period=period,
+        window=int(config["window"]),
+        lyapunov_periods=int(dynamics["lyapunov_periods"]),
+        with_lyapunov=bool(dynamics["lyapunov"]),
+    )
+    lyap, fl, rot = summary.lyapunov, summary.floquet, summary.rotation
+    return {
+        "dynamics": np.int8(DYNAMICS_CLASSES.index(summary.dynamics)),
+        "rotation_number": np.float64(rot.rotation_number),
+        "rotation_error": np.float64(rot.error),
+        "floquet_modulus": np.float64(fl.modulus if fl else np.nan),
+        "floquet_kind": np.int8(FLOQUET_KINDS.index(fl.kind) if fl else 0),
+        "floquet_angle": np.float64(fl.angle if fl else np.nan),
+        "lyapunov": np.float64(lyap.lyapunov if lyap else np.nan),
+        "lyapunov_error": np.float64(lyap.lyapunov_error if lyap else np.nan),
+    }
 
 
 def settle_options(config: dict) -> dict | None:
