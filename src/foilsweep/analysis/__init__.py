@@ -7,10 +7,11 @@ half of the run), and returns plain numbers, arrays or small named tuples. See `
 Three submodules sit beside them: :mod:`~foilsweep.analysis.cubes` reads sweep cubes (CF flag decoding,
 selection, status and settle counts, the scaling and boundary-layer reductions the figures and fits share),
 :mod:`~foilsweep.analysis.derived` holds total versions of the functions here for tiny or failed grids, and
-:mod:`~foilsweep.analysis.paper` owns the paper's claimed values and the tolerances fits are judged by.
+:mod:`~foilsweep.analysis.paper` owns the paper's claimed values and the tolerances fits are judged by;
+:mod:`~foilsweep.analysis.dynamics` marks bifurcations along a sweep axis from a cube's Floquet variables.
 """
 
-from . import cubes, derived, paper  # noqa: F401  (submodules: analysis.cubes, .derived, .paper)
+from . import cubes, derived, dynamics, paper  # noqa: F401  (submodules: analysis.cubes, .derived, ...)
 from .boundary_layer import (
     PAPER_EXPONENTS,
     ShapeDerivatives,
