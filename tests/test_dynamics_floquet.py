@@ -84,6 +84,10 @@ def test_arnoldi_finds_known_eigenvalues():
     # a smaller Krylov space has the leading pair to within its residual estimate
     part = arnoldi(lambda v: M @ v, v0, 5)
     assert abs(part.values[0] - expected[0]) < 10 * part.residuals[0] + 1e-12
+    # with rtol it stops once the leading residual is that small, and the leading value is that good
+    early = arnoldi(lambda v: M @ v, v0, 8, rtol=1e-3)
+    assert early.values.size < 8 and early.residuals[0] < 1e-3 * abs(early.values[0])
+    assert abs(early.values[0] - expected[0]) < 1e-2
 
 
 def test_arnoldi_refuses_bad_input():
@@ -99,8 +103,8 @@ def _settled():
 
 
 @cache
-def _floquet(period=1, krylov=8):
-    return floquet(restart=_settled(), period=period, transient=0, krylov=krylov)
+def _floquet(period=1, krylov=16, rtol=1e-8):
+    return floquet(restart=_settled(), period=period, transient=0, krylov=krylov, rtol=rtol)
 
 
 def test_periodic_orbit_multiplier_agrees_with_its_lyapunov_exponent():
@@ -118,7 +122,8 @@ def test_the_two_period_map_of_a_p1_orbit_has_the_squared_multiplier():
 
 
 def test_the_leading_multiplier_is_converged_in_the_krylov_dimension():
-    a, b = _floquet(krylov=8), _floquet(krylov=12)
+    a, b = _floquet(), _floquet(krylov=20, rtol=1e-300)  # stopped at rtol, and the largest space
+    assert a.multipliers.size < b.multipliers.size
     assert a.modulus == pytest.approx(b.modulus, rel=1e-6) and a.kind == b.kind
     assert a.kind in ("real_positive", "real_negative", "complex")
     assert a.residuals[0] < 1e-6 * a.modulus
@@ -134,6 +139,8 @@ def test_floquet_reads_the_period_settle_found_and_refuses_without_one():
         floquet(restart=ds, period=0)
     with pytest.raises(ValueError, match="krylov"):
         floquet(restart=ds, krylov=0)
+    with pytest.raises(ValueError, match="rtol"):
+        floquet(restart=ds, rtol=0.0)
 
 
 def _deformed_circle(x):

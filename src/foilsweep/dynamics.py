@@ -357,11 +357,12 @@ class KrylovEigen:
     hessenberg: np.ndarray
 
 
-def arnoldi(apply, v0: np.ndarray, k: int) -> KrylovEigen:
-    """The ``k`` Ritz values of the linear map ``apply`` (vector -> vector) on the Krylov space of ``v0``:
-    Arnoldi with modified Gram-Schmidt, twice (re-orthogonalised). Pure: tested on matrices with known
-    eigenvalues; :func:`floquet` applies it to the finite-difference action of the N-period map.
-    Stops early (an invariant subspace) when the new vector is below 1e-14 of the map's scale."""
+def arnoldi(apply, v0: np.ndarray, k: int, rtol: float | None = None) -> KrylovEigen:
+    """The (at most ``k``) Ritz values of the linear map ``apply`` (vector -> vector) on the Krylov space of
+    ``v0``: Arnoldi with modified Gram-Schmidt, twice (re-orthogonalised). Pure: tested on matrices with
+    known eigenvalues; :func:`floquet` applies it to the finite-difference action of the N-period map.
+    Stops early at an invariant subspace (the new vector below 1e-14 of the map's scale) or, with ``rtol``,
+    once the leading Ritz value's residual estimate is below ``rtol`` times its modulus."""
     if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
         raise ValueError(f"krylov must be an integer >= 1, got {k!r}")
     v0 = np.asarray(v0, dtype=float).ravel()
@@ -383,12 +384,19 @@ def arnoldi(apply, v0: np.ndarray, k: int) -> KrylovEigen:
         size = j + 1
         if H[j + 1, j] <= 1e-14 * max(scale, 1e-300):
             break
+        if rtol is not None:
+            ritz = _ritz(H, size)
+            if ritz.residuals[0] < rtol * abs(ritz.values[0]):
+                return ritz
         V.append(w / H[j + 1, j])
-    Hk = H[:size, :size]
-    values, vectors = np.linalg.eig(Hk)
+    return _ritz(H, size)
+
+
+def _ritz(H: np.ndarray, size: int) -> KrylovEigen:
+    values, vectors = np.linalg.eig(H[:size, :size])
     residuals = np.abs(H[size, size - 1] * vectors[size - 1, :])
     order = np.lexsort((-values.imag, -np.abs(values)))
-    return KrylovEigen(values[order], residuals[order], H[: size + 1, :size])
+    return KrylovEigen(values[order], residuals[order], H[: size + 1, :size].copy())
 
 
 def _leading_kind(value: complex, residual: float) -> tuple[str, float]:
@@ -460,7 +468,8 @@ def floquet(
     mu_f: float | None = None,
     *,
     period: int | None = None,
-    krylov: int = 8,
+    krylov: int = 16,
+    rtol: float = 1e-8,
     transient: int = 40,
     d0: float = 1e-6,
     tol: float = 1e-9,
@@ -474,20 +483,23 @@ def floquet(
     with that attribute, ``transient`` then ignored unless ``period`` is given, when it is run on for
     ``transient`` periods first). ValueError when no period is known or it is 0 (not periodic).
 
-    Method: Arnoldi (:func:`arnoldi`, ``krylov`` vectors) on the action of the N-period map's Jacobian at
+    Method: Arnoldi (:func:`arnoldi`, at most ``krylov`` vectors, fewer once the leading Ritz value's
+    residual estimate is below ``rtol`` of its modulus) on the action of the N-period map's Jacobian at
     the state x, J v = (F(x + eps v) - F(x)) / eps, each evaluation one twin run of N periods through an
     exact restart; eps makes the perturbation's root mean square ``d0``. The state vector is the solver's
     whole state (every history level of positions, velocities / 2 pi and unknowns; the body frame for a
     free base), the start vector the smooth curvature kick :func:`lyapunov` starts its twin with. Both runs
     use ``tol`` (1e-9, for the reason :func:`lyapunov` does). The leading multiplier is the largest-modulus
-    Ritz value; its kind is complex when its imaginary part exceeds its residual estimate. Cost: ``krylov``
-    + 1 runs of N periods (9 periods for a P1 at the default), against ``align + periods`` twin periods for
-    :func:`lyapunov`.
+    Ritz value; its kind is complex when its imaginary part exceeds its residual estimate. Cost: one run
+    of N periods per Krylov vector plus one (measured for a P1: 8 vectors at n = 16, 12 at n = 64), against
+    ``align + periods`` twin periods for :func:`lyapunov`.
     """
     if isinstance(d0, bool) or not isinstance(d0, (int, float)) or not (math.isfinite(d0) and d0 > 0):
         raise ValueError(f"d0 must be a positive finite number, got {d0!r}")
     if isinstance(krylov, bool) or not isinstance(krylov, (int, np.integer)) or krylov < 1:
         raise ValueError(f"krylov must be an integer >= 1, got {krylov!r}")
+    if isinstance(rtol, bool) or not isinstance(rtol, (int, float)) or not (math.isfinite(rtol) and rtol > 0):
+        raise ValueError(f"rtol must be a positive finite number, got {rtol!r}")
     if isinstance(transient, bool) or not isinstance(transient, (int, np.integer)) or transient < 0:
         raise ValueError(f"transient must be an integer >= 0, got {transient!r}")
     if period is not None and (
@@ -530,7 +542,7 @@ def floquet(
         ) / eps
 
     v0 = _state_vector(_perturbed(ref, 1.0)) - x
-    eig = arnoldi(apply, v0, int(krylov))
+    eig = arnoldi(apply, v0, int(krylov), rtol=rtol)
     lead = complex(eig.values[0])
     kind, angle = _leading_kind(lead, float(eig.residuals[0]))
     modulus = abs(lead)
@@ -684,7 +696,7 @@ def characterise(
     window: int,
     lyapunov_periods: int = 50,
     with_lyapunov: bool = False,
-    krylov: int = 8,
+    krylov: int = 16,
 ) -> DynamicsSummary:
     """Class, rotation number and Floquet multipliers of the state a trajectory ends in (what a sweep with
     ``dynamics: {floquet: true}`` stores for each point; the same call gives the same bits).
