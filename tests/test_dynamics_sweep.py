@@ -84,9 +84,11 @@ FLOQUET = {
 }
 
 
-@pytest.mark.parametrize("settle", [False, True])
-def test_a_floquet_sweep_stores_what_characterise_gives(tmp_path, settle):
-    config = {**FLOQUET, "settle": {}} if settle else FLOQUET
+@pytest.mark.parametrize("settle, with_lyapunov", [(False, False), (True, False), (False, True)])
+def test_a_floquet_sweep_stores_what_characterise_gives(tmp_path, settle, with_lyapunov):
+    config = {**FLOQUET, "settle": {}} if settle else dict(FLOQUET)
+    if with_lyapunov:
+        config["dynamics"] = {**FLOQUET["dynamics"], "lyapunov": True}
     cube = open_cube(run_sweep(config, out=tmp_path / "f.zarr", scheduler="synchronous", progress=False))
     assert (cube.status.values == 1).all()
     classes = cube["dynamics"].attrs["flag_meanings"].split()
@@ -104,7 +106,7 @@ def test_a_floquet_sweep_stores_what_characterise_gives(tmp_path, settle):
                                 settle=dict(window=20, max_period=20, class_rtol=1e-3, stop=True)
                                 if settle else None)  # fmt: skip
         period = analysis.periodicity(ds, periods=20).period
-        direct = characterise(ds, period=period, window=20, lyapunov_periods=40)
+        direct = characterise(ds, period=period, window=20, lyapunov_periods=40, with_lyapunov=with_lyapunov)
         stored = cube.sel(A=A, B=B, mu_t=1.0).squeeze()
         assert classes[int(stored.dynamics)] == direct.dynamics
         assert int(stored.period) == period
@@ -113,7 +115,12 @@ def test_a_floquet_sweep_stores_what_characterise_gives(tmp_path, settle):
         if direct.floquet is not None:
             same(float(stored.floquet_modulus), direct.floquet.modulus)
             assert FLOQUET_KINDS[int(stored.floquet_kind)] == direct.floquet.kind
-            assert np.isnan(float(stored.lyapunov))  # floquet only: lambda_1 of non-periodic points
+            if with_lyapunov:  # the lyapunov: true sweep's own value, and the multiplier agrees with it
+                plain = lyapunov(restart=ds, transient=0, periods=40, blocks=5)
+                same(float(stored.lyapunov), plain.lyapunov)
+                assert abs(direct.floquet.exponent - plain.lyapunov) < 3 * plain.lyapunov_error
+            else:
+                assert np.isnan(float(stored.lyapunov))  # floquet only: lambda_1 of non-periodic points
         else:
             assert np.isnan(float(stored.floquet_modulus)) and int(stored.floquet_kind) == 0
             same(float(stored.lyapunov), direct.lyapunov.lyapunov)
