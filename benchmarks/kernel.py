@@ -243,7 +243,10 @@ def compare_friction_table(other_src: str, periods: float, repeats: int) -> None
 
 
 #: issue 12: each case with the paper's clamp, a pitching clamp and a pinned edge
+#: (0.2, 0.5) is a large, power-hungry motion (fig pitchmap); (0.05, -pi/2) is near the map's most efficient
+#: point, a gentle one: both are shown, since per step the motion, not the edge code, sets the iterations
 EDGES = [("clamped", {}), ("pitched 0.2 rad, phase 0.5", dict(pitch=0.2, pitch_phase=0.5)),
+         ("pitched 0.05 rad, phase -pi/2", dict(pitch=0.05, pitch_phase=-1.5707963267948966)),
          ("pinned", dict(leading_edge="pinned"))]  # fmt: skip
 
 

@@ -20,6 +20,7 @@ fits:
   boundary_layer_xi_max: 2.0
   boundary_layer_phase: 0
   resonance_modes: 3
+  edge_mu_t_min: 100.0
 
 cost:
   print: true

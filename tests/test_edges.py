@@ -86,6 +86,11 @@ def test_pinned_layer_width_exponent_and_collapse():
     assert fits["curvature_exponent"]["exponent"] == pytest.approx(0.0, abs=0.02)
     # on x mu_t^(1/3) the curvature envelopes are one curve; on x they are not
     assert fits["collapse_scaled"] < 0.2 * fits["collapse_raw"]
+    # the thin-layer subset: (B / mu_t)^(1/3) <= thin; at B = 10 and thin 0.1 only mu_t = 1e4 qualifies
+    assert fits["thin"] is None
+    thin = edges.pinned_layer_fits(profiles, thin=0.5)["thin"]
+    assert thin["mu_t"] == [100.0, 1000.0, 10000.0]
+    assert thin["width_exponent"]["exponent"] == pytest.approx(-1 / 3, abs=0.03)
     # a layer that does not thin: width exponent 0, and the predicted coordinate no longer collapses
     wide = edges.pinned_layer_fits(edges.pinned_layer_profiles(_layer_cube(mu_t, width_exponent=0.0)))
     assert wide["width_exponent"]["exponent"] == pytest.approx(0.0, abs=0.03)

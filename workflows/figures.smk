@@ -22,8 +22,9 @@ rule figure:
         python=PYTHON,
         cubes=lambda wildcards, input: " ".join(f"{k}={v}" for k, v in input.items() if k not in ("code", "script")),
         stem=lambda wildcards, output: output.png[: -len(".png")],
-        options=lambda wildcards: json.dumps({"mu_t_min": config["fits"]["mu_t_min"]}
-                                             if wildcards.label == "mutscaling" else {}),
+        options=lambda wildcards: json.dumps(
+            {"mu_t_min": config["fits"]["mu_t_min"]} if wildcards.label == "mutscaling"
+            else {"mu_t_min": config["fits"]["edge_mu_t_min"]} if wildcards.label == "pinnedscaling" else {}),
     localrule: True
     wildcard_constraints:
         label="|".join(l.replace(".", r"\.") for l in paths.FIGURE_INPUTS),

@@ -72,7 +72,8 @@ properties:
     description: Choices of the fits (results/fits/*.json).
     type: object
     additionalProperties: false
-    default: {mu_t_min: 10.0, boundary_layer_xi_max: 2.0, boundary_layer_phase: 0, resonance_modes: 3}
+    default: {mu_t_min: 10.0, boundary_layer_xi_max: 2.0, boundary_layer_phase: 0, resonance_modes: 3,
+              edge_mu_t_min: 100.0}
     properties:
       mu_t_min:
         description: Smallest mu_t used in the mu_t scaling fits (the large-mu_t regime).
@@ -95,6 +96,13 @@ properties:
         minimum: 1
         maximum: 6
         default: 3
+      edge_mu_t_min:
+        description: >
+          Smallest mu_t of the leading-edge exponent fits on settled runs (fit leading_edge, figure
+          pinnedscaling; docs/leading_edge.md).
+        type: number
+        exclusiveMinimum: 0
+        default: 100.0
   cost:
     description: The cost estimate printed before every run (and by a dry run).
     type: object

@@ -403,30 +403,38 @@ def fit_leading_edge(cube, pinned, short, pinned_short, layer, pitch, resonance,
     profiles = edges.pinned_layer_profiles(layer)
     if len(profiles) >= 2:
         numbers = edges.pinned_layer_fits(profiles)
-        for key, label, predicted in (
-            ("width", "width of the pinned layer (curvature reaching half its largest value)", "-1/3"),
-            ("third", "|y_xxx| at the pinned edge (heave-force amplitude / B)", "1/3"),
-            ("fourth", "|y_xxxx| at the pinned edge", "2/3"),
-            ("curvature", "largest curvature on x <= 0.5", "0"),
+        thin = numbers["thin_limit"]
+        for prefix, part, where in (
+            ("pinned_layer", numbers, f"mu_t {fmt(min(numbers['mu_t']))}-{fmt(max(numbers['mu_t']))}"),
+            ("pinned_layer.thin", numbers["thin"], f"layer (B / mu_t)^(1/3) <= {thin:g}"),
         ):
-            fit = numbers[f"{key}_exponent"]
+            if part is None:
+                continue
+            where += f" ({len(part['mu_t'])} mu_t)"
+            for key, label, predicted in (
+                ("width", "width of the pinned layer (curvature reaching half its largest value)", "-1/3"),
+                ("third", "|y_xxx| at the pinned edge (heave-force amplitude / B)", "1/3"),
+                ("fourth", "|y_xxxx| at the pinned edge", "2/3"),
+                ("curvature", "largest curvature on x <= 0.5", "0"),
+            ):
+                fit = part[f"{key}_exponent"]
+                out.append(
+                    quantity(
+                        f"{prefix}.{key}_exponent",
+                        f"exponent of the {label} vs mu_t, {where}",
+                        fit["exponent"],
+                        interval=fit["interval"],
+                        note=f"predicted {predicted} (docs/leading_edge.md)",
+                    )
+                )
             out.append(
                 quantity(
-                    f"pinned_layer.{key}_exponent",
-                    f"exponent of the {label} vs mu_t",
-                    fit["exponent"],
-                    interval=fit["interval"],
-                    note=f"predicted {predicted} (docs/leading_edge.md)",
+                    f"{prefix}.collapse_ratio",
+                    f"spread of the curvature envelope on x mu_t^(1/3) / its spread on x, {where}",
+                    part["collapse_scaled"] / part["collapse_raw"],
+                    note=f"< 1: the layer coordinate collapses them; on x mu_t^(1/3) <= {part['xi_max']:.3g}",
                 )
             )
-        out.append(
-            quantity(
-                "pinned_layer.collapse_ratio",
-                "spread of the curvature envelope on x mu_t^(1/3) / its spread on x",
-                numbers["collapse_scaled"] / numbers["collapse_raw"],
-                note=f"< 1: the layer coordinate collapses them; on x mu_t^(1/3) <= {numbers['xi_max']:.3g}",
-            )
-        )
     summary = edges.pitch_summary(pitch)
     pitch_B = float(only(pitch, keep=("mu_t", "pitch", "pitch_phase"))["B"].values)
     for m, best in summary["by_mu_t"].items():

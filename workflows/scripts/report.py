@@ -168,9 +168,21 @@ def beyond_the_paper(record: dict, figures: list[str]) -> list[str]:
         lines[-1] += (
             f" The pinned boundary layer's width scales as mu_t^{width} (predicted -1/3), |y_xxx| at the edge"
             f" as mu_t^{_exp(record, 'pinned_layer.third_exponent')} (predicted 1/3 if the outer wave stops"
-            f" changing), |y_xxxx| as mu_t^{_exp(record, 'pinned_layer.fourth_exponent')} (predicted 2/3);"
-            " docs/leading_edge.md derives these."
+            f" changing), |y_xxxx| as mu_t^{_exp(record, 'pinned_layer.fourth_exponent')} (predicted 2/3),"
+            f" over every mu_t of the layer sweep"
         )
+        thin = _exp(record, "pinned_layer.thin.width_exponent")
+        if thin != "n/a":
+            label = next(
+                q["label"] for q in record["quantities"] if q["key"] == "pinned_layer.thin.width_exponent"
+            )
+            lines[-1] += (
+                f"; where the layer is thin ({label.split(', ', 1)[1]}): width mu_t^{thin}, |y_xxx| mu_t^"
+                f"{_exp(record, 'pinned_layer.thin.third_exponent')}, |y_xxxx| mu_t^"
+                f"{_exp(record, 'pinned_layer.thin.fourth_exponent')}, and the curvature envelopes' spread on"
+                f" x mu_t^(1/3) is {_q(record, 'pinned_layer.thin.collapse_ratio'):.2f} of their spread on x"
+            )
+        lines[-1] += ". docs/leading_edge.md derives these."
     pitch_mu = sorted(
         {q["key"].split(".")[1] for q in record["quantities"] if q["key"].startswith("pitch.mu_t")},
         key=lambda k: float(k[4:]),

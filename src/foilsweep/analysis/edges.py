@@ -122,6 +122,7 @@ def pinned_layer_profiles(cube: xr.Dataset) -> list[dict]:
         out.append(
             dict(
                 mu_t=float(mu_t),
+                B=float(point["B"].values),
                 x=x,
                 **{
                     name: np.max([np.abs(e[order]) for e in d], axis=0)
@@ -145,12 +146,7 @@ def _width(profile: dict, reach: float = 0.5, x_max: float = 0.5) -> float:
     return float(np.interp(target, [k[j - 1], k[j]], [x[j - 1], x[j]]))
 
 
-def pinned_layer_fits(profiles: list[dict], xi_max: float = 2.0) -> dict:
-    """The pinned layer's numbers against mu_t: exponents of its width (:func:`_width`), of |y_xxx| and
-    |y_xxxx| at the edge and of the largest curvature on [0, 0.5], each with its 95 % interval; and the
-    collapse spread (``derived.collapse_spread``, 0 = perfect) of the curvature envelope scaled by its
-    largest value against x mu_t^(1/3) (the predicted layer coordinate) beside the same against x (no
-    rescaling), on xi in [0, xi_max]."""
+def _layer_numbers(profiles: list[dict], xi_max: float) -> dict:
     mu_t = np.array([p["mu_t"] for p in profiles])
     width = np.array([_width(p) for p in profiles])
     third = np.array([p["third"][0] for p in profiles])
@@ -172,6 +168,24 @@ def pinned_layer_fits(profiles: list[dict], xi_max: float = 2.0) -> dict:
         "collapse_raw": collapse_spread(raw, x_top),
         "xi_max": float(xi_max),
     }
+
+
+def pinned_layer_fits(profiles: list[dict], xi_max: float = 2.0, thin: float = 0.1) -> dict:
+    """The pinned layer's numbers against mu_t: exponents of its width (:func:`_width`), of |y_xxx| and
+    |y_xxxx| at the edge and of the largest curvature on [0, 0.5], each with its 95 % interval; and the
+    collapse spread (``derived.collapse_spread``, 0 = perfect) of the curvature envelope scaled by its
+    largest value against x mu_t^(1/3) (the predicted layer coordinate) beside the same against x (no
+    rescaling), on xi in [0, xi_max].
+
+    The same numbers under ``"thin"`` for the profiles whose predicted layer (B / mu_t)^(1/3) is at most
+    ``thin`` of the body, where the derivation applies (a layer thin against the outer wave's curvature
+    scale; docs/leading_edge.md), when at least two are; else ``"thin"`` is None. The whole range is
+    always reported beside it."""
+    out = _layer_numbers(profiles, xi_max)
+    inside = [p for p in profiles if (p["B"] / p["mu_t"]) ** (1 / 3) <= thin * (1 + 1e-9)]
+    out["thin"] = _layer_numbers(inside, xi_max) if len(inside) >= 2 else None
+    out["thin_limit"] = float(thin)
+    return out
 
 
 def pitch_summary(cube: xr.Dataset) -> dict:

@@ -106,7 +106,8 @@ def plot_pinnedscaling(
     """fig:pinnedscaling: (a)-(c) -u, P and -u / P against mu_t, clamped beside pinned, on settled runs;
     (d)-(f) the same on the short protocol that reproduces the paper's clamped exponents; (g)-(i) the pinned
     boundary layer: the curvature envelope against x and against x mu_t^(1/3) (the predicted layer
-    coordinate), and |y_xxxx| against x mu_t^(1/3) scaled by mu_t^(-2/3) (docs/leading_edge.md)."""
+    coordinate), and |y_xxxx| against x mu_t^(1/3) scaled by mu_t^(-2/3) (docs/leading_edge.md); the titles
+    give the fitted exponents over all mu_t and over those whose layer (B / mu_t)^(1/3) is thin (<= 0.1)."""
     fig, axes = new_figure(3, 3, (8.4, 8.4))
     for r, (pair, kind) in enumerate(
         (
@@ -144,11 +145,15 @@ def plot_pinnedscaling(
         axes[2, 1].set_ylabel(r"$\max_t |\partial_x^2 y|$ / its largest value")
         axes[2, 2].set_xlabel(r"$x\mu_t^{1/3}$")
         axes[2, 2].set_ylabel(r"$\max_t |\partial_x^4 y|\,\mu_t^{-2/3}$")
-        w = fits["width_exponent"]
+        thin = fits["thin"] or {}
+
+        def exponents(key):
+            both = f"{fits[key]['exponent']:.2f}"
+            return both + (f" | thin {thin[key]['exponent']:.2f}" if thin else "")
+
         panel_label(axes[2, 0], 6, "pinned layer")
-        panel_label(axes[2, 1], 7, f"width ~ mu_t^{w['exponent']:.2f} (predicted -1/3)")
-        f4 = fits["fourth_exponent"]
-        panel_label(axes[2, 2], 8, f"edge ~ mu_t^{f4['exponent']:.2f} (predicted 2/3)")
+        panel_label(axes[2, 1], 7, f"width: {exponents('width_exponent')} (pred. -1/3)")
+        panel_label(axes[2, 2], 8, f"edge: {exponents('fourth_exponent')} (pred. 2/3)")
     A = float(only(cube, keep=("B", "mu_t"))["A"].values)
     layer = only(layer_cube, keep=("mu_t",))
     fig.suptitle(
