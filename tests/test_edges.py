@@ -123,13 +123,18 @@ def test_pinned_resonance_peaks_of_the_linear_response_sit_on_the_linear_B():
     cube = make_cube([0.01], B, 0.1)
     response = np.minimum(linear.forced_tip_amplitude(1.0, B, "pinned"), 50.0)
     cube["amplitude"] = (cube["amplitude"].dims, 0.01 * response[None, :, None])
-    rows = edges.pinned_resonance_peaks(cube)[0.01]
+    peaks = edges.pinned_resonance_peaks(cube)
+    rows = peaks[0.01]
+    assert peaks["with_heave"][0.01] < 0.1  # the bending response crosses A_v = A only in passing
     assert [r["mode"] for r in rows] == [1, 2, 3]
     for r in rows:
         assert r["B"] is not None and abs(r["shift"]) < 0.05, r
     # no resonance in the data: every shift is missing, not invented
     cube["amplitude"] = (cube["amplitude"].dims, np.full(cube["amplitude"].shape, 0.005))
     assert all(r["B"] is None for r in edges.pinned_resonance_peaks(cube)[0.01])
+    # a foil turned along the heave: its free end moves with the heave at every B
+    cube["amplitude"] = (cube["amplitude"].dims, np.full(cube["amplitude"].shape, 0.01))
+    assert edges.pinned_resonance_peaks(cube)["with_heave"][0.01] == 1.0
 
 
 def test_local_slopes_of_a_power_law():

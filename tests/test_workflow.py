@@ -348,3 +348,40 @@ def test_a_profile_override_that_breaks_a_sweep_stops_the_workflow(tmp_path):
     assert result.returncode != 0
     out = result.stdout + result.stderr
     assert "periodiag" in out and "window: must not exceed periods" in out
+
+
+def _report_module():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "report_script", ROOT / "workflows" / "scripts" / "report.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _edge_record(ratio_B1: float, with_heave: dict[str, float]) -> dict:
+    q = [
+        {"key": "edges.B1.efficiency_ratio", "value": ratio_B1},
+        {"key": "edges.B10.efficiency_ratio", "value": 2.0},
+        {"key": "edges.clamped.settled.B1.speed_exponent", "value": 0.3, "interval": [0.2, 0.4]},
+        {"key": "pitch.mu_t1e+03.best_efficiency", "value": 50.0, "note": "pitch 0.05 rad, phase -1.57 rad"},
+        {"key": "pitch.mu_t1e+03.gain", "value": 3.0},
+        {"key": "pitch.mu_t1e+03.pinned_efficiency", "value": 60.0},
+        {"key": "pitch.mu_t100.best_efficiency", "value": 20.0, "note": ""},
+    ]
+    for a, share in with_heave.items():
+        q.append({"key": f"pinned_resonance.A{a}.with_heave", "value": share})
+        q.append({"key": f"pinned_resonance.A{a}.mode1.shift", "value": 0.05})
+    return {"fit": "leading_edge", "quantities": q}
+
+
+def test_beyond_the_paper_wording_follows_the_numbers():
+    report = _report_module()
+    text = "\n".join(report.beyond_the_paper(_edge_record(2.5, {"0.01": 0.0, "0.03": 0.05, "0.1": 0.5}), []))
+    assert "pinned foil is more efficient" in text and "2.50 x at B = 1" in text
+    assert "at mu_t = 1e+03" in text and "below the pinned edge's 60" in text  # the largest mu_t, compared
+    assert "holds up to A = 0.03 of the amplitudes swept" in text  # A keys with decimal points
+    mixed = "\n".join(report.beyond_the_paper(_edge_record(0.5, {"0.01": 0.5}), []))
+    assert "not uniformly more or less efficient" in mixed and "at none of the amplitudes swept" in mixed

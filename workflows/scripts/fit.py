@@ -494,7 +494,17 @@ def fit_leading_edge(cube, pinned, short, pinned_short, layer, pitch, resonance,
                 note="the same motion: a check of the map, ~0 expected",
             )
         )
-    for a, rows in edges.pinned_resonance_peaks(resonance).items():
+    peaks = edges.pinned_resonance_peaks(resonance)
+    for a, share in peaks.pop("with_heave").items():
+        out.append(
+            quantity(
+                f"pinned_resonance.A{fmt(a)}.with_heave",
+                f"share of B where the free end moves with the heave (|A_v / A - 1| < 0.01), A = {fmt(a)}",
+                share,
+                note="the foil turned along the heave: no bending, no resonance",
+            )
+        )
+    for a, rows in peaks.items():
         for row in rows:
             out.append(
                 quantity(

@@ -126,15 +126,23 @@ def _exp(record: dict, key: str) -> str:
     return "n/a"
 
 
+def _middles(record: dict, prefix: str, suffix: str, name: str) -> list[str]:
+    """The ``name<value>`` parts of the keys ``prefix + name<value> + suffix`` (values may hold dots, e.g.
+    A0.01), sorted by value."""
+    found = {
+        q["key"][len(prefix) : -len(suffix)]
+        for q in record["quantities"]
+        if q["key"].startswith(prefix + name) and q["key"].endswith(suffix)
+    }
+    return sorted(found, key=lambda k: float(k[len(name) :]))
+
+
 def beyond_the_paper(record: dict, figures: list[str]) -> list[str]:
     """The paper's closing hypothesis answered from the leading_edge fit: does the pinned edge change the
     scalings, and which leading-edge motion is the most efficient at large mu_t. Every number is read from
     the fit; the wording follows the numbers' signs, not a conclusion written in advance."""
     lines = ["## Beyond the paper: the leading edge", ""]
-    b_keys = sorted(
-        {q["key"].split(".")[1] for q in record["quantities"] if q["key"].endswith(".efficiency_ratio")},
-        key=lambda k: float(k[1:]),
-    )
+    b_keys = _middles(record, "edges.", ".efficiency_ratio", "B")
     ratios = {b: _q(record, f"edges.{b}.efficiency_ratio") for b in b_keys}
     parts = []
     for b in b_keys:
@@ -151,7 +159,7 @@ def beyond_the_paper(record: dict, figures: list[str]) -> list[str]:
         )
     finite = {b: r for b, r in ratios.items() if math.isfinite(r)}
     if finite:
-        words = ", ".join(f"{r:.2f} x at B = {b[1:]}" for b, r in finite.items())
+        words = ", ".join(f"{r:.2f} x at B = {b[1:]}" for b, r in finite.items())  # b = "B<value>"
         verdict = (
             "more"
             if all(r > 1 for r in finite.values())
@@ -183,12 +191,10 @@ def beyond_the_paper(record: dict, figures: list[str]) -> list[str]:
                 f" x mu_t^(1/3) is {_q(record, 'pinned_layer.thin.collapse_ratio'):.2f} of their spread on x"
             )
         lines[-1] += ". docs/leading_edge.md derives these."
-    pitch_mu = sorted(
-        {q["key"].split(".")[1] for q in record["quantities"] if q["key"].startswith("pitch.mu_t")},
-        key=lambda k: float(k[4:]),
-    )
+    pitch_mu = _middles(record, "pitch.", ".best_efficiency", "mu_t")
     if pitch_mu:
         top = pitch_mu[-1]
+        top_mu = top[len("mu_t") :]
         best = _q(record, f"pitch.{top}.best_efficiency")
         gain = _q(record, f"pitch.{top}.gain")
         pinned = _q(record, f"pitch.{top}.pinned_efficiency")
@@ -197,7 +203,7 @@ def beyond_the_paper(record: dict, figures: list[str]) -> list[str]:
         )
         text = (
             f"**Which leading-edge motion is the most efficient at large mu_t?** On the pitch map at mu_t ="
-            f" {top[4:]}, the best pitching clamp ({where}) reaches -u / P = {best:.3g}, {gain:.2f} x the"
+            f" {top_mu}, the best pitching clamp ({where}) reaches -u / P = {best:.3g}, {gain:.2f} x the"
             " paper's clamp (pitch 0)"
         )
         if math.isfinite(pinned):
@@ -212,6 +218,31 @@ def beyond_the_paper(record: dict, figures: list[str]) -> list[str]:
             f" mu_t^{grow_zero:.2f} (paper: 5/12 = 0.417)."
         )
         lines += ["", text]
+    amplitudes = _middles(record, "pinned_resonance.", ".with_heave", "A")
+    if amplitudes:
+        parts = []
+        for a in amplitudes:
+            share = _q(record, f"pinned_resonance.{a}.with_heave")
+            shift = _q(record, f"pinned_resonance.{a}.mode1.shift")
+            peak = (
+                f"first peak {100 * shift:+.1f} % from the linear B_1 = 0.166"
+                if math.isfinite(shift)
+                else ("no first peak")
+            )
+            parts.append(f"A = {a[1:]}: {peak}, free end moving with the heave at {100 * share:.0f} % of B")
+        bending = [a[1:] for a in amplitudes if _q(record, f"pinned_resonance.{a}.with_heave") < 0.1]
+        lines += [
+            "",
+            "**Pinned resonances** (fixed base, mu = 0.1): "
+            + "; ".join(parts)
+            + ". Where the free end moves with the heave the foil has swung round towards the heave direction"
+            " and slides along itself instead of bending, so the resonance picture holds "
+            + (
+                f"up to A = {bending[-1]} of the amplitudes swept."
+                if bending
+                else "at none of the amplitudes swept."
+            ),
+        ]
     shown = [f for f in BEYOND_FIGURES if f in figures]
     if shown:
         lines += ["", "Figures: " + ", ".join(f"[{f}](figures/{f}.png)" for f in shown) + "."]

@@ -239,18 +239,24 @@ def pitch_summary(cube: xr.Dataset) -> dict:
     return out
 
 
-def pinned_resonance_peaks(cube: xr.Dataset, modes: int = 3) -> dict:
+def pinned_resonance_peaks(cube: xr.Dataset, modes: int = 3, heave_tolerance: float = 0.01) -> dict:
     """Resonance peaks of A_v / A against B for each A of a fixed-base pinned cube, each matched to the
     nearest linear pinned resonance B_i = 4π² / beta_i^4 (tan beta = tanh beta) within a factor 2.5:
     {A: [{"mode", "B_linear", "B", "amplitude_ratio", "shift"} ...]} with shift = B / B_i - 1 (None where no
-    peak is near B_i)."""
+    peak is near B_i), and under ``"with_heave"`` the fraction of each A's converged points whose free end
+    moves with the heave, |A_v / A - 1| < ``heave_tolerance``: the pinned foil turned to lie along the heave
+    (or near it) and slides up and down instead of bending, so it shows no resonance."""
     cube = only(cube, keep=("A", "B"))
     linear_B = linear.pinned_resonant_B(modes)
-    out = {}
+    out: dict = {"with_heave": {}}
     for a in values(cube, "A"):
         part = cube.sel(A=a)
         B = values(part, "B")
         amp = np.where(converged(part).values, part["amplitude"].values, np.nan) / a
+        finite = np.isfinite(amp)
+        out["with_heave"][float(a)] = (
+            float(np.mean(np.abs(amp[finite] - 1.0) < heave_tolerance)) if finite.any() else math.nan
+        )
         peaks = [p for p in log_peaks(B, amp) if not p["edge"]]
         rows = []
         for i, b in enumerate(linear_B, start=1):
