@@ -273,14 +273,14 @@ def edge_table(periods: float, repeats: int, n: int = 64) -> None:
     print(
         f"n = {n}, 400 steps a period, {periods:g} periods, every step saved; CPU time, median of {repeats}"
     )
-    print(f"| {'case':<48} | {'edge':<26} | {'us/step':>8} | {'evaluations/step':>16} | "
+    print(f"| {'case':<48} | {'edge':<30} | {'us/step':>8} | {'evaluations/step':>16} | "
           f"{'x clamp (step)':>14} | {'x clamp (evaluation)':>20} |")  # fmt: skip
-    print(f"|{'-' * 50}|{'-' * 28}|{'-' * 10}|{'-' * 18}|{'-' * 16}|{'-' * 22}|")
+    print(f"|{'-' * 50}|{'-' * 32}|{'-' * 10}|{'-' * 18}|{'-' * 16}|{'-' * 22}|")
     for i, (case_label, _, edge_label, _) in enumerate(cases):
         ref = i - i % len(EDGES)
         step, ref_step = np.median(times[i]), np.median(times[ref])
         per_eval = (step / evaluations[i]) / (ref_step / evaluations[ref])
-        print(f"| {case_label:<48} | {edge_label:<26} | {step * 1e6:>8.1f} | {evaluations[i]:>16.2f} | "
+        print(f"| {case_label:<48} | {edge_label:<30} | {step * 1e6:>8.1f} | {evaluations[i]:>16.2f} | "
               f"{step / ref_step:>14.2f} | {per_eval:>20.2f} |")  # fmt: skip
 
 
