@@ -155,7 +155,9 @@ def beyond_the_paper(record: dict, figures: list[str]) -> list[str]:
     if parts:
         lines.append(
             "**Does a pinned (torque-free) leading edge change the scalings?** On settled runs over"
-            f" mu_t >= {record.get('options', {}).get('edge_mu_t_min', 100)}: " + "; ".join(parts) + "."
+            f" mu_t >= {float(record.get('options', {}).get('edge_mu_t_min', 100)):g}: "
+            + "; ".join(parts)
+            + "."
         )
     finite = {b: r for b, r in ratios.items() if math.isfinite(r)}
     if finite:
@@ -213,10 +215,12 @@ def beyond_the_paper(record: dict, figures: list[str]) -> list[str]:
             _q(record, "pitch.power_exponent_best"),
             _q(record, "pitch.power_exponent_zero"),
         )
-        text += (
-            f". Between the map's two mu_t its power grows as mu_t^{grow_best:.2f}, the paper's clamp's as"
-            f" mu_t^{grow_zero:.2f} (paper: 5/12 = 0.417)."
-        )
+        text += "."
+        if math.isfinite(grow_best) and math.isfinite(grow_zero):
+            text += (
+                f" Between the map's two mu_t its power grows as mu_t^{grow_best:.2f}, the paper's clamp's as"
+                f" mu_t^{grow_zero:.2f} (paper: 5/12 = 0.417)."
+            )
         lines += ["", text]
     amplitudes = _middles(record, "pinned_resonance.", ".with_heave", "A")
     if amplitudes:
