@@ -24,7 +24,7 @@ OK, STALLED, NOT_FINITE, SINGULAR = 0, 1, 2, 3
 EARLY_STALL, STALL_RATIO, BUDGET_AFTER_REFRESH = 4, 0.1, 2
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def fd_inverse_jacobian(z, free, prm, rhs, wk, F0, H, work):
     """Refresh ``H`` with the inverse of a forward-difference Jacobian at ``z`` (F0 = F(z) on entry, and
     ``wk`` the fields of z: the columns are done last to first, each re-evaluating only the nodes it moves,
@@ -56,7 +56,7 @@ def fd_inverse_jacobian(z, free, prm, rhs, wk, F0, H, work):
     return m
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _max_abs(v):
     r = 0.0
     for i in range(v.size):
@@ -66,7 +66,7 @@ def _max_abs(v):
     return r
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _broyden_step(H, d, F, p, sH):
     """Good-Broyden update of ``H`` after the step ``d`` (taken from H F_old = -d) reached F, and the next
     step -H F with the updated H written into ``d``: one pass over H for p = H F and s^T H, one to update.
@@ -105,7 +105,7 @@ def _broyden_step(H, d, F, p, sH):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _converged(dn, z, zpred, tol):
     # Milne's device: z - zpred estimates the step's local truncation error, so the nonlinear error is
     # kept a fraction tol of the discretisation error (with a floor for an exact predictor)
@@ -117,7 +117,7 @@ def _converged(dn, z, zpred, tol):
     return dn <= tol * (diff + 1e-9 * (1.0 + big))
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _norm2(v):
     acc = 0.0
     for i in range(v.size):
@@ -125,7 +125,7 @@ def _norm2(v):
     return math.sqrt(acc)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _apply_inverse(H, F, out):
     m = F.size
     for i in range(m):
@@ -136,7 +136,7 @@ def _apply_inverse(H, F, out):
         out[i] = -acc
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _newton_line_search(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, out):
     """Fallback: damped Newton with a fresh finite-difference Jacobian each iteration.
 
@@ -196,7 +196,7 @@ def _newton_line_search(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, out):
     return STALLED if math.isfinite(dn) else NOT_FINITE
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
     """Solve F(z) = 0 in place starting from the predictor in ``z``.
 

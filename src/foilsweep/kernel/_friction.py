@@ -21,7 +21,7 @@ import math
 from numba import njit
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always")
 def _log1p_ratio(x):
     # log1p(x)/x, accurate as x -> 0
     if x < 1e-8:
@@ -29,7 +29,7 @@ def _log1p_ratio(x):
     return math.log1p(x) / x
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always")
 def unit_velocity_mean(a0, b0, m0, a1, b1, m1, eps2):
     """Mean over one sub-interval of u/|u|_ε for u linear from (a0, b0) to (a1, b1).
 

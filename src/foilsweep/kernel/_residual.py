@@ -45,13 +45,13 @@ P_B, P_MUT, P_MUF, P_EPS2, P_H, P_CV, P_CA, P_YLE, P_X0, P_THLE, P_THLE_T, P_PIN
 N_PRM = 12
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def shape(z, free, prm, wk):
     """Fill kappa, theta, cos, sin, x, y rows of ``wk`` from the unknowns ``z``."""
     _shape_from(z, free, prm, wk, 0)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _shape_from(z, free, prm, wk, j0):
     # nodes j0.. (j0 > 0: nodes before j0 are taken from wk; theta_j0 is the first that kappa_j0 changes)
     n = wk.shape[1] - 1
@@ -97,7 +97,7 @@ def _shape_from(z, free, prm, wk, j0):
         s_prev = s
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def evaluate(z, free, prm, rhs, wk, F):
     """Evaluate the step residual ``F`` at unknowns ``z``; fills every row of ``wk`` on the way.
 
@@ -107,7 +107,7 @@ def evaluate(z, free, prm, rhs, wk, F):
     return evaluate_from(z, free, prm, rhs, wk, F, 0)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def evaluate_from(z, free, prm, rhs, wk, F, j0):
     """``evaluate`` for a ``z`` that differs only in entries j0.. (0 <= j0 < n, curvature entries) from
     the point whose fields ``wk`` holds: bit for bit the same result, with the node work done from j0 on."""

@@ -75,7 +75,7 @@ FRESH_ITERATIONS, STALE_LIMIT = 2.0, 160.0
 F_CODE, F_STEP, F_T, F_STEPSIZE, F_RESIDUAL = range(5)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _trapz(row, h):
     n = row.size - 1
     acc = 0.5 * (row[0] + row[n])
@@ -84,7 +84,7 @@ def _trapz(row, h):
     return acc * h
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _time_coefficients(p0, p1, v0, v1, hn, omega, start, rhs, prm):
     """Affine time formulas v = cv z + rv, a = ca z + ra for a step of length ``hn``.
 
@@ -116,7 +116,7 @@ def _time_coefficients(p0, p1, v0, v1, hn, omega, start, rhs, prm):
     prm[P_CA] = ca
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def set_leading_edge(prm, t, A, pitch, pitch_phase):
     """The leading edge's prescribed motion at time ``t``: heave y(0) = A sin 2 pi t and, for a pitching
     clamp, theta(0) = pitch sin(2 pi t + pitch_phase) with its rate (left 0 at pitch = 0)."""
@@ -127,7 +127,7 @@ def set_leading_edge(prm, t, A, pitch, pitch_phase):
         prm[P_THLE_T] = 2.0 * math.pi * pitch * math.cos(phase)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def input_power(wk, g0, prm):
     """The power the leading edge puts into the foil: its force on the foil, -(T s + N n) at s = 0 with
     N = -B kappa_s, dotted with the edge velocity, plus its moment -B kappa(0) times theta_t(0). At
@@ -142,7 +142,7 @@ def input_power(wk, g0, prm):
     return wk[VX, 0] * force_x + wk[VY, 0] * force_y - prm[P_B] * wk[KAPPA, 0] * prm[P_THLE_T]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _accumulate(acc, wk, g0, h, hn, eps, mu_t, mu_f, prm):
     """Input work and dissipation (trapezoid in time over every (sub)step), regularisation count."""
     n = wk.shape[1] - 1
@@ -164,7 +164,7 @@ def _accumulate(acc, wk, g0, h, hn, eps, mu_t, mu_f, prm):
     return power
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _push_state(pos, vel, zh, wk, z):
     """Shift position/velocity levels (k-1 -> k-2) and unknown levels, then store the accepted step."""
     n1 = pos.shape[2]
@@ -184,7 +184,7 @@ def _push_state(pos, vel, zh, wk, z):
         zh[0, j] = z[j]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _subdivided_step(k, dt, A, pitch, pitch_phase, eps, mu_t, mu_f, tol, maxit, stall_after, hist_pos,
                      hist_vel, hist_z, nhist, H, acc, z, F, wk, rhs, prm, scratch, info, free,
                      max_level):  # fmt: skip
@@ -244,7 +244,7 @@ def _subdivided_step(k, dt, A, pitch, pitch_phase, eps, mu_t, mu_f, tol, maxit, 
     return 0
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def run(
     nsteps,
     k_start,
@@ -400,7 +400,7 @@ def run(
     return isave
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def initial_state(kappa0, kappa_t0, x0, x0_t, y0, y0_t, theta0, theta0_t, hist_pos, hist_vel):
     """Shape and velocity at the initial time from kappa, kappa_t (trapezoid, like the residual), the
     leading edge at angle ``theta0`` turning at ``theta0_t``."""
