@@ -189,3 +189,167 @@ def test_slurm_jobs_are_submitted_only_when_the_run_has_points_to_compute(tmp_pa
     other = write_config(tmp_path, {**CONFIG, "periods": 8})
     assert main(["sweep", str(other), "--out", str(out), "--no-progress", *HOOK, *slurm]) == EXIT_BAD_INPUT
     assert "different config" in capsys.readouterr().err and len(fake_slurm) == 1  # refused first
+
+
+# --- the threaded executor (scheduler="threads"): points on threads of this process, no dask ---
+
+REAL = {
+    "name": "threads_real",
+    "base": "fixed",
+    "grid": {"A": [0.1, 0.3], "B": [0.5, 1.0, 2.0], "mu_t": [1.0]},
+    "periods": 4,
+    "window": 2,
+    "numerics": {"n": 16, "steps_per_period": 100},
+    "store": {"phases": 5, "f_max": 3.0, "tip": True},
+}
+
+
+def cube_values(path):
+    """Every variable and attribute of a cube but the wall times and the run's dates, loaded (the bits to
+    compare, as benchmarks/compare_cubes.py does)."""
+    from foilsweep.sweep import open_cube
+
+    ds = open_cube(path).drop_vars("wall_time").load()
+    for key in ("history", "created", "foilsweep_commit", "wall_seconds"):
+        ds.attrs.pop(key, None)
+    return ds
+
+
+def test_the_threads_executor_yields_its_threads_and_stops_them_on_every_exit():
+    from foilsweep.sweep.executor import LocalThreads
+
+    executor = Executor(workers=3, scheduler="threads")
+    assert executor.threaded and not executor.synchronous and executor.cores == 3
+    assert not Executor().threaded and not Executor(scheduler="threads", client=object()).threaded
+    with executor.start() as pool:
+        assert isinstance(pool, LocalThreads) and pool.workers == 3
+    assert pool._stopped.is_set()
+    with pytest.raises(KeyboardInterrupt), executor.start() as pool:
+        raise KeyboardInterrupt
+    assert pool._stopped.is_set()
+
+
+def test_local_threads_run_every_item_and_raise_a_thread_error_here():
+    import threading
+
+    from foilsweep.sweep.executor import LocalThreads
+
+    names = set()
+
+    def work(item):
+        names.add(threading.current_thread().name)
+        for k in range(item):
+            yield (item, k)
+
+    got = list(LocalThreads(2).imap(work, iter(range(1, 30))))
+    assert sorted(got) == [(i, k) for i in range(1, 30) for k in range(i)]
+    assert (
+        names <= {"foilsweep-worker-0", "foilsweep-worker-1"} and threading.current_thread().name not in names
+    )
+
+    def broken(item):
+        if item == 3:
+            raise OSError("disk gone")
+        yield item
+
+    pool = LocalThreads(2)
+    with pytest.raises(OSError, match="disk gone"):
+        list(pool.imap(broken, range(10**6)))  # lazily consumed: the error stops the rest
+    assert pool._stopped.is_set()
+
+
+def test_the_kernel_releases_the_gil_in_every_compiled_function():
+    """What makes the threads executor parallel: every numba entry point is compiled with nogil=True."""
+    import numba
+
+    from foilsweep.kernel import _broyden, _friction, _residual, _stepper
+
+    dispatchers = [
+        (module.__name__, name, obj)
+        for module in (_broyden, _friction, _residual, _stepper)
+        for name, obj in vars(module).items()
+        if isinstance(obj, numba.core.registry.CPUDispatcher)
+    ]
+    assert len(dispatchers) >= 10
+    assert [(m, n) for m, n, d in dispatchers if not d.targetoptions.get("nogil")] == []
+
+
+def test_threads_give_the_same_bits_as_worker_processes_and_synchronous(tmp_path):
+    """Real solver points (independent ones and a continuation branch each way): the threaded run equals a
+    local cluster of worker processes and the synchronous run bit for bit."""
+    import xarray as xr
+
+    from foilsweep.sweep import run_sweep
+
+    continuation = {
+        **REAL,
+        "name": "threads_branch",
+        "grid": {"A": [0.1], "B": [0.5, 1.0, 2.0], "mu_t": [1.0]},
+        "continuation": {"axis": "B", "directions": ["forward", "backward"]},
+    }
+    for config in (REAL, continuation):
+        cubes = {}
+        for how, executor in [
+            ("threads", Executor(workers=2, scheduler="threads")),
+            ("processes", Executor(workers=2)),
+            ("synchronous", Executor(scheduler="synchronous")),
+        ]:
+            out = run_sweep(
+                config, out=tmp_path / f"{config['name']}-{how}.zarr", progress=False, executor=executor
+            )
+            cubes[how] = cube_values(out)
+        assert (cubes["threads"].status.values == 1).all(), cubes["threads"].message.values
+        xr.testing.assert_identical(cubes["threads"], cubes["processes"])
+        xr.testing.assert_identical(cubes["threads"], cubes["synchronous"])
+
+
+def test_threads_record_failed_points_like_the_synchronous_run(tmp_path):
+    import functools
+
+    from foilsweep.sweep import run_sweep
+    from foilsweep.sweep.standin import synthetic_point
+
+    config = {**CONFIG, "grid": {"A": [0.1, 0.2], "B": [0.5, 1.0, 2.0, 4.0], "mu_t": [1.0, 3.0]}}
+    failing = functools.partial(synthetic_point, fail_B_above=1.5)
+    runs = {}
+    for how, executor in [("threads", Executor(workers=2, scheduler="threads")), ("synchronous", None)]:
+        out = tmp_path / f"{how}.zarr"
+        scheduler = "synchronous" if executor is None else None
+        run_sweep(
+            config, out=out, scheduler=scheduler, executor=executor, progress=False, point_function=failing
+        )
+        runs[how] = cube_values(out)
+    ds = runs["threads"]
+    assert bool(((ds.status == 2) == (ds.B > 1.5)).all())
+    assert "stand-in failure on purpose" in str(ds.message.sel(B=4.0, A=0.1, mu_t=1.0).values)
+    assert ds.identical(runs["synchronous"])
+
+
+def test_ctrl_c_in_a_thread_exits_130_releases_the_lock_and_the_run_resumes(tmp_path, monkeypatch, capsys):
+    from foilsweep.sweep import open_cube
+
+    log = tmp_path / "calls.log"
+    monkeypatch.setenv("FOILSWEEP_STANDIN_LOG", str(log))
+    monkeypatch.setenv("FOILSWEEP_STANDIN_SECONDS", "0.05")
+    calls = {"n": 0}
+    import foilsweep.sweep.standin as standin
+
+    real = standin.synthetic_point
+
+    def interrupted(parameters, config, restart=None):
+        calls["n"] += 1
+        if calls["n"] == 3:
+            raise KeyboardInterrupt
+        return real(parameters, config, restart)
+
+    monkeypatch.setattr(standin, "synthetic_point", interrupted)
+    path, out = write_config(tmp_path), tmp_path / "c.zarr"
+    threads = ["--scheduler", "threads", "--workers", "2"]
+    assert main(["sweep", str(path), "--out", str(out), "--no-progress", *threads, *HOOK]) == EXIT_INTERRUPTED
+    assert "interrupted; run the same command again to resume" in capsys.readouterr().err
+    assert not lock_path(out).exists()
+    done = int((open_cube(out).status.values != 0).sum())
+    assert done < 4
+    monkeypatch.setattr(standin, "synthetic_point", real)
+    assert main(["sweep", str(path), "--out", str(out), "--no-progress", *threads, *HOOK]) == EXIT_OK
+    assert (open_cube(out).status.values == 1).all()

@@ -32,11 +32,15 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("config", help="the sweep's YAML config")
     sweep.add_argument("--out", help="cube directory (default results/cubes/<name>.zarr)")
     sweep.add_argument(
-        "--workers", type=int, help="worker processes of the local dask cluster (default: all cores)"
+        "--workers",
+        type=int,
+        help="worker processes of the local dask cluster, or threads with --scheduler threads "
+        "(default: all cores)",
     )
     sweep.add_argument(
         "--scheduler",
-        help="address of a running dask scheduler (tcp://host:8786), or 'synchronous' to run in this process",
+        help="address of a running dask scheduler (tcp://host:8786); 'threads' to run the points on "
+        "--workers threads of this process (no cluster to start); 'synchronous' to run them one by one here",
     )
     sweep.add_argument(
         "--slurm",

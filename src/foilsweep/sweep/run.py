@@ -29,7 +29,7 @@ from .cube import (
     read_status,
     update_attrs,
 )
-from .executor import Executor
+from .executor import Executor, LocalThreads
 from .lock import CubeLock
 from .points import PointFunction, decode_state, run_link, run_single, simulate_point, warm_up
 from .progress import Progress, format_duration
@@ -133,8 +133,9 @@ def plan_sweep(
     -------
     dict
         ``name, out, dims, shape, points, pending, state`` (new, overwrite: ..., resume: ..., refused: ...),
-        ``steps_per_point``, ``seconds_per_point`` (estimated), ``core_seconds``, ``workers``,
-        ``wall_seconds`` (the estimate divided over the workers).
+        ``steps_per_point``, ``seconds_per_point`` (estimated), ``core_seconds``, ``workers``, ``parallel``
+        (how many of the workers the run can keep busy: at most its points, or its continuation chains),
+        ``wall_seconds`` (the estimate divided over those).
     """
     config = _as_config(config)
     grid = expand_grid(config)
@@ -182,6 +183,7 @@ def plan_sweep(
         "core_seconds": per_point * to_run,
         "core_seconds_cap": cap_per_point * to_run,
         "workers": workers,
+        "parallel": min(workers, max(1, _parallel_chains(grid, to_run))),
         "wall_seconds": per_point * to_run / min(workers, max(1, _parallel_chains(grid, to_run))),
         "numerics": config["numerics"],
         "basis": basis,
@@ -295,6 +297,27 @@ def _run_synchronous(pf: PointFunction, grid: Grid, config: dict, status, writer
                 yield record
 
 
+def _run_threaded(
+    pool: LocalThreads, pf: PointFunction, grid: Grid, config: dict, status, writer
+) -> Iterator[dict]:
+    """Each chain on one of the pool's threads, its points in order and from the same carried states as
+    :func:`_run_synchronous` (so the same bits); the points are written here, in this thread, as they come
+    back: the writes never overlap and stop with the run."""
+
+    def chain_records(chain: list[Point]) -> Iterator[dict]:
+        todo, pending, carried = _chain_todo(chain, status, writer.path)
+        for point in todo:
+            if len(chain) == 1:
+                record = run_single(pf, point, config)
+            else:
+                record, carried = run_link(pf, point, config, carried)
+            if point.index in pending:
+                yield record
+
+    for record in pool.imap(chain_records, _chains_to_run(grid, status)):
+        yield writer.write_record(record)
+
+
 def _run_distributed(client, pf: PointFunction, grid: Grid, config: dict, status, writer) -> Iterator[dict]:
     """Submit the chains, a bounded number of points at a time (memory must not grow with the grid); each
     worker writes its own points (chunk-aligned, never shared)."""
@@ -360,8 +383,9 @@ def run_sweep(
     workers
         Worker processes of the local dask cluster (default: the machine's cores).
     scheduler
-        Address of a running ``dask.distributed`` scheduler to use instead of a local cluster, or
-        ``"synchronous"`` to run every point in this process (debugging, tests).
+        Address of a running ``dask.distributed`` scheduler to use instead of a local cluster,
+        ``"threads"`` to run the points on ``workers`` threads of this process (no cluster; the kernel
+        releases the GIL), or ``"synchronous"`` to run every point in this process (debugging, tests).
     overwrite
         Replace an existing cube (of any config). A non-empty directory that is not a cube is never replaced.
     strict
@@ -473,13 +497,16 @@ def _warm_up(config: dict, executor: Executor, options: RunOptions) -> None:
 
 
 def _run_points(client, decision: Decision, config: dict, options: RunOptions, tally: _Tally) -> None:
-    """Run the decision's pending points on ``client`` (None: in this process); each worker writes its
-    own points into the cube, the records come back for the progress line and the tally."""
+    """Run the decision's pending points on ``client`` (None: in this process; a LocalThreads: on its threads,
+    written here); each dask worker writes its own points into the cube, the records come back for the
+    progress line and the tally."""
     grid, status = decision.grid, decision.status
     writer = CubeWriter(decision.out, config, grid)
     pf = options.point_function or simulate_point
     if client is None:
         records = _run_synchronous(pf, grid, config, status, writer)
+    elif isinstance(client, LocalThreads):
+        records = _run_threaded(client, pf, grid, config, status, writer)
     else:
         records = _run_distributed(client, pf, grid, config, status, writer)
     # Started once the cluster is up, so that the rate and ETA measure points, not start-up.
