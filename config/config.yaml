@@ -9,7 +9,8 @@ figures: [lincomp, lmcompA, periodiag, FreqMu1A0.3, periodorbit, periodiagA, res
           SwimBvsMut, SwimMode, mutscaling, boundarylayer, SwimBvsA, SwimModeA]
 
 dask:
-  scheduler: null        # null: local cluster per sweep job; tcp://host:8786: a running scheduler; synchronous
+  scheduler: threads     # threads: points on threads of the sweep job; null: local cluster of processes per
+                         # sweep job; tcp://host:8786: a running scheduler; synchronous: one by one in the job
   workers: 2
   slurm_jobs: null       # N: each sweep submits N dask-jobqueue worker jobs (foilsweep sweep --slurm N)
   slurm_options: {}      # e.g. {queue: short, account: myproject, walltime: "04:00:00"}

@@ -309,22 +309,37 @@ def check_ci_outputs(target: Path, cores: int | None) -> None:
 
 
 @pytest.mark.parametrize(
-    "dask, expected",
+    "dask, expected, sweep",
     [
-        ("dask: {scheduler: 'tcp://10.0.0.1:8786', workers: 1}", "--scheduler tcp://10.0.0.1:8786"),
+        (
+            "dask: {scheduler: 'tcp://10.0.0.1:8786', workers: 1}",
+            "--scheduler tcp://10.0.0.1:8786",
+            "periodiag",
+        ),
         (
             "dask: {slurm_jobs: 3, workers: 1, slurm_options: {queue: short}}",
             "--slurm 3 --slurm-option queue=short",
+            "periodiag",
         ),
-        ("dask: {scheduler: null, workers: 2, slurm_jobs: null}", "--workers 2"),
+        ("dask: {scheduler: null, workers: 2, slurm_jobs: null}", "--workers 2", "periodiag"),
+        ("dask: {scheduler: threads, workers: 2}", "--scheduler threads --workers 2", "periodiag"),
+        # a one-point sweep runs on one thread and leaves the other core to another job
+        ("dask: {scheduler: threads, workers: 2}", "--scheduler threads --workers 1", "lincomp"),
+        ("dask: {scheduler: null, workers: 2}", "--workers 1", "lincomp"),
+        # a client of a scheduler keeps dask.workers threads whatever the sweep's size
+        (
+            "dask: {scheduler: 'tcp://10.0.0.1:8786', workers: 2}",
+            "--scheduler tcp://10.0.0.1:8786",
+            "lincomp",
+        ),
     ],
 )
-def test_sweep_jobs_pass_the_dask_execution_options(tmp_path, dask, expected):
+def test_sweep_jobs_pass_the_dask_execution_options(tmp_path, dask, expected, sweep):
     target = copy_workflow(tmp_path)
     (target / "mine.yaml").write_text(dask + "\n")
     result = snakemake(
         target,
-        paths.cube("periodiag"),
+        paths.cube(sweep),
         "-n",
         "-p",
         "--cores",

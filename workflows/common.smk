@@ -139,6 +139,18 @@ def sweep_exec_args():
     if dask.get("slurm_jobs"):
         options = " ".join(f"--slurm-option {k}={v}" for k, v in (dask.get("slurm_options") or {}).items())
         return f"--slurm {int(dask['slurm_jobs'])} {options}".strip()
+    if dask.get("scheduler") == "threads":
+        return "--scheduler threads --workers {threads}"
     if dask.get("scheduler"):
         return f"--scheduler {dask['scheduler']}"
     return "--workers {threads}"
+
+
+def sweep_threads(wildcards):
+    """A sweep job's snakemake threads: dask.workers, but no more than the sweep can keep busy (its points,
+    or its continuation chains) when the points run in the job itself, so that a one-point sweep leaves the
+    other core to another job. A client of a scheduler or of SLURM workers keeps dask.workers."""
+    dask = config["dask"]
+    if dask.get("slurm_jobs") or dask.get("scheduler") not in (None, "threads", "synchronous"):
+        return dask["workers"]
+    return max(1, min(dask["workers"], PLANS[wildcards.sweep]["parallel"]))

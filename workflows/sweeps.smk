@@ -32,7 +32,7 @@ rule cube:
         python=PYTHON,
         partial=paths.partial_cubes(),
         execution=lambda wildcards, threads: sweep_exec_args().format(threads=threads),
-    threads: config["dask"]["workers"]
+    threads: sweep_threads
     resources:
         runtime=lambda wildcards: max(config["slurm"]["min_runtime"],
                                       int(config["slurm"]["runtime_margin"] * wall_minutes(wildcards.sweep)) + 1),

@@ -39,17 +39,21 @@ properties:
     description: How each sweep job runs its points.
     type: object
     additionalProperties: false
-    default: {scheduler: null, workers: 2, slurm_jobs: null, slurm_options: {}}
+    default: {scheduler: threads, workers: 2, slurm_jobs: null, slurm_options: {}}
     properties:
       scheduler:
         description: >
-          null: a local dask cluster of `workers` processes per sweep job; an address (tcp://host:8786):
-          hand the points to that running dask.distributed scheduler; "synchronous": run in the job's own
-          process (no cluster; the ci profile).
+          "threads": each sweep job runs its points on `workers` threads of its own process (the compiled
+          kernel releases the GIL; no cluster to start); null: a local dask cluster of `workers` processes
+          per sweep job (a point that kills its worker fails alone; scales past a few workers); an address
+          (tcp://host:8786): hand the points to that running dask.distributed scheduler; "synchronous": run
+          them one by one in the job's own process (the ci profile).
         type: [string, "null"]
-        default: null
+        default: threads
       workers:
-        description: Worker processes of the local cluster, also the sweep job's snakemake threads.
+        description: >
+          Worker threads (or processes) of each sweep job, and its snakemake threads; a sweep whose points
+          run in the job uses no more than it can keep busy (its points, or its continuation chains).
         type: integer
         minimum: 1
         default: 2
