@@ -353,3 +353,40 @@ def test_ctrl_c_in_a_thread_exits_130_releases_the_lock_and_the_run_resumes(tmp_
     monkeypatch.setattr(standin, "synthetic_point", real)
     assert main(["sweep", str(path), "--out", str(out), "--no-progress", *threads, *HOOK]) == EXIT_OK
     assert (open_cube(out).status.values == 1).all()
+
+
+def test_an_interrupted_continuation_resumed_on_threads_equals_one_synchronous_run(tmp_path, monkeypatch):
+    """A branch resumed on threads starts from the state stored with its last finished point (the stand-in's
+    t_end counts the steps carried), so the cube equals an uninterrupted run."""
+    import foilsweep.sweep.standin as standin
+    from foilsweep.sweep import run_sweep
+
+    config = {
+        **CONFIG,
+        "name": "branch",
+        "grid": {"A": [0.1, 0.2], "B": [0.5, 1.0, 2.0, 4.0], "mu_t": [1.0]},
+        "continuation": {"axis": "B", "directions": ["forward", "backward"]},
+    }
+    reference = run_sweep(
+        config,
+        out=tmp_path / "ref.zarr",
+        scheduler="synchronous",
+        progress=False,
+        point_function=standin.synthetic_point,
+    )
+    calls = {"n": 0}
+
+    def interrupted(parameters, config, restart=None):
+        calls["n"] += 1
+        if calls["n"] == 7:
+            raise KeyboardInterrupt
+        return standin.synthetic_point(parameters, config, restart)
+
+    out, threads = tmp_path / "t.zarr", Executor(workers=2, scheduler="threads")
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(config, out=out, progress=False, point_function=interrupted, executor=threads)
+    assert 0 < int((cube_values(out).status.values != 0).sum()) < 16
+    run_sweep(config, out=out, progress=False, point_function=standin.synthetic_point, executor=threads)
+    a, b = cube_values(out), cube_values(reference)
+    assert (a.status.values == 1).all()
+    assert a.identical(b)
