@@ -309,32 +309,36 @@ def check_ci_outputs(target: Path, cores: int | None) -> None:
 
 
 @pytest.mark.parametrize(
-    "dask, expected, sweep",
+    "dask, expected, sweep, profile",
     [
         (
             "dask: {scheduler: 'tcp://10.0.0.1:8786', workers: 1}",
             "--scheduler tcp://10.0.0.1:8786",
             "periodiag",
+            "ci",
         ),
         (
             "dask: {slurm_jobs: 3, workers: 1, slurm_options: {queue: short}}",
             "--slurm 3 --slurm-option queue=short",
             "periodiag",
+            "ci",
         ),
-        ("dask: {scheduler: null, workers: 2, slurm_jobs: null}", "--workers 2", "periodiag"),
-        ("dask: {scheduler: threads, workers: 2}", "--scheduler threads --workers 2", "periodiag"),
-        # a one-point sweep runs on one thread and leaves the other core to another job
-        ("dask: {scheduler: threads, workers: 2}", "--scheduler threads --workers 1", "lincomp"),
-        ("dask: {scheduler: null, workers: 2}", "--workers 1", "lincomp"),
+        ("dask: {scheduler: null, workers: 2, slurm_jobs: null}", "--workers 2", "periodiag", "config"),
+        ("dask: {scheduler: threads, workers: 2}", "--scheduler threads --workers 2", "periodiag", "config"),
+        # a one-point sweep, and a small one (ci: seconds), runs on one thread: the other core for another job
+        ("dask: {scheduler: threads, workers: 2}", "--scheduler threads --workers 1", "lincomp", "config"),
+        ("dask: {scheduler: null, workers: 2}", "--workers 1", "lincomp", "config"),
+        ("dask: {scheduler: threads, workers: 2}", "--scheduler threads --workers 1", "periodiag", "ci"),
         # a client of a scheduler keeps dask.workers threads whatever the sweep's size
         (
             "dask: {scheduler: 'tcp://10.0.0.1:8786', workers: 2}",
             "--scheduler tcp://10.0.0.1:8786",
             "lincomp",
+            "ci",
         ),
     ],
 )
-def test_sweep_jobs_pass_the_dask_execution_options(tmp_path, dask, expected, sweep):
+def test_sweep_jobs_pass_the_dask_execution_options(tmp_path, dask, expected, sweep, profile):
     target = copy_workflow(tmp_path)
     (target / "mine.yaml").write_text(dask + "\n")
     result = snakemake(
@@ -345,7 +349,7 @@ def test_sweep_jobs_pass_the_dask_execution_options(tmp_path, dask, expected, sw
         "--cores",
         "2",
         "--configfile",
-        "config/ci.yaml",
+        f"config/{profile}.yaml",
         "mine.yaml",
         timeout=120,
     )

@@ -146,11 +146,19 @@ def sweep_exec_args():
     return "--workers {threads}"
 
 
+#: A sweep estimated below this many core-seconds runs on one thread (docs/workflow.md): a second one would
+#: idle through most of the job's fixed start-up (2-3 s: python, imports, the numba cache, the cube's
+#: template), while the other core can run another job.
+SMALL_SWEEP_CORE_SECONDS = 5.0
+
+
 def sweep_threads(wildcards):
     """A sweep job's snakemake threads: dask.workers, but no more than the sweep can keep busy (its points,
-    or its continuation chains) when the points run in the job itself, so that a one-point sweep leaves the
-    other core to another job. A client of a scheduler or of SLURM workers keeps dask.workers."""
+    or its continuation chains) when the points run in the job itself, and one for a small sweep, so that
+    the other core goes to another job. A client of a scheduler or of SLURM workers keeps dask.workers."""
     dask = config["dask"]
     if dask.get("slurm_jobs") or dask.get("scheduler") not in (None, "threads", "synchronous"):
         return dask["workers"]
+    if core_seconds(wildcards.sweep) < SMALL_SWEEP_CORE_SECONDS:
+        return 1
     return max(1, min(dask["workers"], PLANS[wildcards.sweep]["parallel"]))

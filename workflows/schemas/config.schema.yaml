@@ -53,7 +53,8 @@ properties:
       workers:
         description: >
           Worker threads (or processes) of each sweep job, and its snakemake threads; a sweep whose points
-          run in the job uses no more than it can keep busy (its points, or its continuation chains).
+          run in the job uses no more than it can keep busy (its points, or its continuation chains), and
+          one if it is estimated below 5 core-s.
         type: integer
         minimum: 1
         default: 2
