@@ -515,7 +515,9 @@ def fit_leading_edge(cube, pinned, short, pinned_short, layer, pitch, resonance,
                     + ("" if row["shift"] is not None else "; no peak within a factor 2.5"),
                 )
             )
-    return out
+    # the report's tables hold numbers: a fit the grid cannot give (one mu_t in the range, no peak near a
+    # B_i) is left out rather than written as NaN; the report says "n/a" or "no peak" where it is missing
+    return [q for q in out if math.isfinite(q["value"])]
 
 
 FITS = {
