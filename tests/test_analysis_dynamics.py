@@ -1,6 +1,6 @@
-"""foilsweep.analysis.dynamics.multiplier_crossings on synthetic cubes whose ln|rho| is linear in B, so the
-crossing's place is known exactly: a sampled crossing (interpolated) and the three ways a sweep of
-attractors meets one (extrapolated to where the state changes)."""
+"""foilsweep.analysis.dynamics on synthetic cubes: multiplier_crossings where ln|rho| is linear in B, so the
+crossing's place is known exactly (a sampled crossing, interpolated, and the three ways a sweep of attractors
+meets one, extrapolated to where the state changes); band_staircase on a hand-made band (tests/synthetic.py)."""
 
 from __future__ import annotations
 
@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from foilsweep.analysis.dynamics import multiplier_crossings
-from foilsweep.dynamics import FLOQUET_KINDS
+from foilsweep.analysis.dynamics import ROTATION_TOL_DEFAULT, band_staircase, multiplier_crossings
+from foilsweep.dynamics import FLOQUET_KINDS, ROTATION_TOL
+from synthetic import BAND_B, BAND_FOLD, BAND_TORUS, band_cube
 
 B = np.round(np.linspace(0.0, 1.0, 11), 12)
 KIND = {k: i for i, k in enumerate(FLOQUET_KINDS)}
@@ -89,3 +90,75 @@ def test_bad_input_is_named():
         multiplier_crossings(cube, "mu_t")
     with pytest.raises(ValueError, match="floquet_kind"):
         multiplier_crossings(cube.drop_vars("floquet_kind"), "B")
+
+
+# -- the band study (issue 13, item 6) on a hand-made band: tests/synthetic.py band_cube
+
+
+def test_band_staircase_counts_fractions_and_lyapunov_range():
+
+    r = band_staircase(band_cube())
+    assert r["failed_points"] == 1 and r["total"] == BAND_B.size - 1
+    # B >= 0.50: 25 P1, 2 P10, 1 P5; 0.405-0.495 torus less the P10s; 0.35-0.40 chaotic less the P5
+    assert r["counts"] == dict(periodic=28, quasiperiodic=17, chaotic=10, unsettled=9, failed=0)
+    assert sum(r["fractions"].values()) == pytest.approx(1.0)
+    assert r["fractions"]["chaotic"] == pytest.approx(10 / 64)
+    lr = r["lyapunov_range"]
+    assert (lr["min"], lr["min_B"], lr["max"], lr["max_B"]) == (-0.2, 0.325, 0.2, 0.35)
+    assert lr["points"] == 36 and lr["within_zero_band"] == 17 + 8
+    assert r["unsettled_split"] == dict(zero=8, negative=1, positive=0)
+    assert r["lyapunov_periods"] == 100
+    assert r["zero_band"][np.flatnonzero(np.isclose(r["B"], 0.45))[0]] == pytest.approx(
+        0.03 + np.log(100) / 100
+    )
+
+
+def test_band_staircase_finds_the_locking_windows_and_not_chance_matches():
+
+    r = band_staircase(band_cube())
+    windows = {(w["p"], w["q"]): w for w in r["windows"]}
+    # single torus points that happen to lie within 1e-4 of some p/q (q <= 50) are labelled but no window
+    assert set(windows) == {(1, 5), (7, 10), (5, 7), (0, 1)}
+    assert any(lab not in ("", "1/5", "7/10", "5/7", "0/1") for lab in r["label"])
+    w = windows[(5, 7)]
+    assert (w["lower"], w["upper"], w["points"], w["classes"]) == (0.45, 0.46, 3, ["quasiperiodic"])
+    assert w["width_min"] == pytest.approx(0.01) and w["width_max"] == pytest.approx(0.02)
+    w = windows[(7, 10)]
+    assert (w["periods"], w["symmetric"], w["points"]) == ([10], [False], 2)
+    assert w["width_max"] == pytest.approx(0.015)
+    w = windows[(1, 5)]
+    assert (w["points"], w["width_min"], w["periods"]) == (1, 0.0, [5])
+    assert windows[(0, 1)]["lower"] == 0.5 and windows[(0, 1)]["upper"] == 0.62
+    # two points instead of three make the same plateau; min_run = 4 drops it
+    assert (5, 7) not in {(w["p"], w["q"]) for w in band_staircase(band_cube(), min_run=4)["windows"]}
+
+
+def test_band_staircase_places_the_paper_states_on_our_rotation_number():
+
+    r = band_staircase(band_cube())
+    placed = {s["paper_B"]: s for s in r["paper_states"]}
+    assert sorted(placed) == [0.33, 0.4, 0.45, 0.48]  # 0.30's P9: the failed point leaves it outside
+    p13 = placed[0.48]
+    assert p13["ours_class"] == "quasiperiodic" and p13["found_at"] == []
+    c = p13["rotation_crossing"]
+    assert (c["p"], c["q"]) == (10, 13)  # 9/13 is crossed too, further away
+    assert c["B"] == pytest.approx(0.40 + (10 / 13 - BAND_TORUS[0]) / BAND_TORUS[1], abs=1e-12)
+    assert placed[0.45]["found_at"] == [0.425, 0.43]
+    assert placed[0.45]["rotation_crossing"]["p"] == 7
+    # P5: our rotation number crosses no p/5 where it is known (chaotic / unsettled points' is not: 1e-2)
+    assert placed[0.4]["rotation_crossing"] is None and placed[0.4]["found_at"] == [0.37]
+    # P3: not at 0.33 (unsettled), but 2/3 is crossed on the torus, between 0.42 and the P10 (7/10)
+    c = placed[0.33]["rotation_crossing"]
+    assert (c["p"], c["q"]) == (2, 3) and 0.42 < c["B"] < 0.425 and c["rotation_error"] == 1e-6
+    (torus,) = r["crossings"]
+    assert torus["kind"] == "torus" and torus["value"] == pytest.approx(BAND_FOLD)
+
+
+def test_band_staircase_refuses_what_it_cannot_read():
+
+    assert ROTATION_TOL_DEFAULT == ROTATION_TOL
+    with pytest.raises(ValueError, match="rotation_number"):
+        band_staircase(band_cube().drop_vars("rotation_number"))
+    two = xr.concat([band_cube(), band_cube().assign_coords(A=[0.4])], dim="A")
+    with pytest.raises(ValueError, match="one line"):
+        band_staircase(two)
