@@ -1,6 +1,6 @@
 """foilsweep.analysis.dynamics on synthetic cubes: multiplier_crossings where ln|rho| is linear in B, so the
 crossing's place is known exactly (a sampled crossing, interpolated, and the three ways a sweep of attractors
-meets one, extrapolated to where the state changes); band_staircase on a hand-made band (tests/synthetic.py)."""
+meets one, extrapolated to where the state changes); band_staircase on a hand-made band (synthetic.py)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,12 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from foilsweep.analysis.dynamics import ROTATION_TOL_DEFAULT, band_staircase, multiplier_crossings
+from foilsweep.analysis.dynamics import (
+    ROTATION_TOL_DEFAULT,
+    band_staircase,
+    class_fractions,
+    multiplier_crossings,
+)
 from foilsweep.dynamics import FLOQUET_KINDS, ROTATION_TOL
 from synthetic import BAND_B, BAND_FOLD, BAND_TORUS, band_cube
 
@@ -162,3 +167,11 @@ def test_band_staircase_refuses_what_it_cannot_read():
     two = xr.concat([band_cube(), band_cube().assign_coords(A=[0.4])], dim="A")
     with pytest.raises(ValueError, match="one line"):
         band_staircase(two)
+
+
+def test_class_fractions_over_a_sub_range():
+    r = band_staircase(band_cube())
+    part = class_fractions(r, 0.35, 0.40)  # 0.35 ... 0.395: nine chaotic and the P5
+    assert part["points"] == 10 and part["counts"]["chaotic"] == 9 and part["counts"]["periodic"] == 1
+    assert part["fractions"]["chaotic"] == pytest.approx(0.9)
+    assert np.isnan(class_fractions(r, 0.9, 1.0)["fractions"]["chaotic"])

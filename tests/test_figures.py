@@ -10,6 +10,7 @@ from matplotlib.figure import Figure
 from foilsweep import figures
 from foilsweep.figures import derived
 from foilsweep.figures._common import PERIODIAG_STATES, PERIODIAGA_STATES, state_label, state_style
+from synthetic import band_cube
 
 # A cycle of states covering every marker of both captions, a fallback period and non-periodic.
 STATES = [
@@ -171,6 +172,7 @@ def cubes_for(label: str) -> dict:
         "pinnedresonance": lambda: dict(
             cube=c([0.01, 0.1], np.geomspace(0.002, 3.0, 20), 0.1, failed=[(1, 3, 0)])
         ),
+        "bandstaircase": lambda: dict(cube=band_cube()),
     }[label]()
 
 
@@ -205,6 +207,7 @@ PANELS = {
     "pinnedscaling": 9,  # settled (a-c), short (d-f), the pinned layer (g-i)
     "pitchmap": 6,  # -u, P, -u / P for each of two mu_t
     "pinnedresonance": 1,
+    "bandstaircase": 3,  # lambda_1, rotation number, class
 }
 
 
@@ -327,3 +330,37 @@ def test_old_names_of_the_moved_reductions_still_import():
         assert getattr(_common, name) is getattr(cubes, name), name
     for name in moved.__all__:
         assert getattr(derived, name) is getattr(moved, name), name
+
+
+def test_FreqMu1A03_overlays_the_band_classes_only_when_given_a_band_cube():
+    def class_legend(fig):
+        texts = [t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
+        texts += [
+            t.get_text()
+            for ax in fig.axes
+            for a in ax.artists
+            if hasattr(a, "get_texts")
+            for t in a.get_texts()
+        ]
+        return [t for t in texts if t in ("periodic", "quasiperiodic", "chaotic", "unsettled")]
+
+    plain = figures.FIGURES["FreqMu1A0.3"](**cubes_for("FreqMu1A0.3"))
+    assert class_legend(plain) == []
+    band = band_cube()
+    fig = figures.FIGURES["FreqMu1A0.3"](**cubes_for("FreqMu1A0.3"), band_cube=band)
+    assert class_legend(fig) == ["periodic", "quasiperiodic", "chaotic", "unsettled"]
+    # one strip marker per classified band point (the failed one is not classified)
+    ax = panels(fig)[0]
+    strip = [line for line in ax.get_lines() if len(line.get_ydata()) and np.all(line.get_ydata() == 0.95)]
+    assert sum(len(line.get_xdata()) for line in strip) == band.sizes["B"] - 1
+
+
+def test_bandstaircase_marks_the_windows_the_paper_states_and_the_crossings():
+    fig = figures.FIGURES["bandstaircase"](cube=band_cube())
+    lam, rot, cls = panels(fig)
+    texts = [t.get_text() for t in rot.texts]
+    assert {"1/5", "7/10", "5/7", "10/13"} <= set(texts)  # windows and the paper's P13 as 10/13
+    assert any("paper: asym P13" == t.get_text() for t in cls.texts)
+    assert any(
+        line.get_linestyle() == ":" and line.get_xdata()[0] == pytest.approx(0.4975) for line in cls.lines
+    )

@@ -40,7 +40,14 @@ import xarray as xr
 from . import paper
 from .cubes import converged, flag_codes
 
-__all__ = ["CROSSING_KINDS", "Crossing", "NON_PERIODIC", "band_staircase", "multiplier_crossings"]
+__all__ = [
+    "CROSSING_KINDS",
+    "Crossing",
+    "NON_PERIODIC",
+    "band_staircase",
+    "class_fractions",
+    "multiplier_crossings",
+]
 
 #: what a crossing can be
 CROSSING_KINDS = ("fold", "period_doubling", "torus", "unit_circle")
@@ -208,8 +215,8 @@ def band_staircase(
 
     - ``B`` (sorted axis values of the converged points) and per point ``dynamics`` (class name), ``period``,
       ``symmetric``, ``lyapunov``, ``lyapunov_error``, ``zero_band`` (3 sigma + ln(P)/P, the class's band
-      around 0), ``rotation_number``, ``rotation_error``, ``label`` (the plateau p/q the point sits on,
-      "" if none);
+      around 0), ``floquet_exponent`` (ln|rho_1| / N of the periodic points: their lambda_1),
+      ``rotation_number``, ``rotation_error``, ``label`` (the plateau p/q the point sits on, "" if none);
     - ``counts`` and ``fractions`` of each class over the classified converged points, and ``failed_points``
       (status failed, not classified);
     - ``lyapunov_range`` of the non-periodic points (min and max lambda_1 with their B and errors), and
@@ -263,6 +270,13 @@ def band_staircase(
     lam_err = np.asarray(line["lyapunov_error"].values, float)[keep]
     rho = np.asarray(line["rotation_number"].values, float)[keep]
     rho_err = np.asarray(line["rotation_error"].values, float)[keep]
+    modulus = (
+        np.asarray(line["floquet_modulus"].values, float)[keep]
+        if "floquet_modulus" in line
+        else np.full(B.size, np.nan)
+    )
+    with np.errstate(divide="ignore", invalid="ignore"):
+        floquet_exponent = np.where(period > 0, np.log(modulus) / np.maximum(period, 1), np.nan)
     P = _lyapunov_periods(cube)
     allowance = math.log(P) / P if P else 0.0
     zero_band = 3.0 * lam_err + allowance
@@ -389,6 +403,7 @@ def band_staircase(
         zero_band=zero_band,
         rotation_number=rho,
         rotation_error=rho_err,
+        floquet_exponent=floquet_exponent,
         label=np.array(["" if lab is None else f"{lab[0]}/{lab[1]}" for lab in labels], dtype=object),
         lyapunov_periods=P,
         counts=counts,
@@ -408,3 +423,20 @@ _CLASS_ORDER = ("periodic", "quasiperiodic", "chaotic", "unsettled", "failed")
 #: the class's rotation threshold (foilsweep.dynamics.ROTATION_TOL), repeated so the analysis layer does not
 #: import the solver; tests check that the two agree
 ROTATION_TOL_DEFAULT = 1e-4
+
+
+def class_fractions(band: dict, lower: float, upper: float) -> dict:
+    """Counts and fractions of each class among a :func:`band_staircase` result's points with
+    lower <= B < upper (``points``: how many; fractions NaN when none)."""
+    B = np.asarray(band["B"], float)
+    inside = (B >= lower - 1e-12) & (B < upper - 1e-12)
+    classes = np.asarray(band["dynamics"])[inside]
+    total = int(inside.sum())
+    counts = {name: int((classes == name).sum()) for name in _CLASS_ORDER}
+    return dict(
+        lower=float(lower),
+        upper=float(upper),
+        points=total,
+        counts=counts,
+        fractions={k: (v / total if total else math.nan) for k, v in counts.items()},
+    )

@@ -18,6 +18,7 @@ from foilsweep.analysis.cubes import (
 )
 
 from ._common import PAPER_MARKERS, paper_style, state_label, state_style, style_path
+from .dynamics import plot_bandstaircase
 from .edges import plot_pinnedresonance, plot_pinnedscaling, plot_pitchmap
 from .fixed import (
     plot_FreqMu1A03,
@@ -56,6 +57,8 @@ FIGURES = {
     "pinnedscaling": plot_pinnedscaling,
     "pitchmap": plot_pitchmap,
     "pinnedresonance": plot_pinnedresonance,
+    # beyond the paper (issue 13): the A = 0.3, mu = 1 band classified along B
+    "bandstaircase": plot_bandstaircase,
 }
 
 

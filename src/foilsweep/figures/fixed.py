@@ -163,9 +163,13 @@ def _settled_share(cube: xr.Dataset) -> str:
 
 
 @styled
-def plot_FreqMu1A03(cube: xr.Dataset, f_max: float = 4.0) -> Figure:
+def plot_FreqMu1A03(cube: xr.Dataset, f_max: float = 4.0, band_cube: xr.Dataset | None = None) -> Figure:
     """fig:FreqMu1A0.3: (a) per-period positive and negative free-end maxima A_v vs B;
-    (b) free-end spectrum vs B, each normalised by that B's largest A_v."""
+    (b) free-end spectrum vs B, each normalised by that B's largest A_v.
+
+    With ``band_cube`` (a cube made with ``dynamics: {floquet: true}`` on the same A and mu, e.g. the
+    band_staircase sweep), a strip above the maxima in (a) marks its state class at each of its B (periodic,
+    quasiperiodic, chaotic, unsettled) where the paper has one word, "non-periodic"."""
     cube = only(cube, keep=("B",))
     fig, axes = new_figure(1, 2, (7.2, 3.2))
     ax = axes[0, 0]
@@ -181,6 +185,27 @@ def plot_FreqMu1A03(cube: xr.Dataset, f_max: float = 4.0) -> Figure:
     if (~ok).any():
         style = {k: v for k, v in FAILED_STYLE.items() if k != "label"}
         ax.plot(B[~ok], np.zeros(int((~ok).sum())), linestyle="none", markersize=6, label="failed", **style)
+    if band_cube is not None:
+        # imported here: only this figure draws classes, so only its rule lists figures/dynamics.py and
+        # analysis/dynamics.py among its code inputs (workflows/lib/paths.py FIGURE_CODE)
+        from foilsweep.analysis.dynamics import band_staircase
+
+        from .dynamics import class_handles, draw_class_strip
+
+        band = band_staircase(only(band_cube, keep=("B",)))
+        low, high = ax.get_ylim()
+        ax.set_ylim(low, high + 0.16 * (high - low))  # room for the strip above the maxima
+        draw_class_strip(ax, band, 0.95, size=3)
+        ax.legend(
+            handles=class_handles(band["dynamics"]),
+            loc="upper left",
+            bbox_to_anchor=(0.0, 0.92),
+            fontsize=5.5,
+            ncols=2,
+            title=rf"class, band cube ($\Delta B = {band['spacing']:.2g}$)",
+            title_fontsize=5.5,
+        )
+        ax.add_artist(ax.get_legend())
     ax.legend(loc="lower right", fontsize=6, markerscale=2)
     ax.axhline(0.0, color="0.7", linewidth=0.5)
     ax.set_xlabel(LABELS["B"])
