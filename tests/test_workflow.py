@@ -348,3 +348,37 @@ def test_a_profile_override_that_breaks_a_sweep_stops_the_workflow(tmp_path):
     assert result.returncode != 0
     out = result.stdout + result.stderr
     assert "periodiag" in out and "window: must not exceed periods" in out
+
+
+def _script(name):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(name, ROOT / "workflows" / "scripts" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_band_fit_and_its_report_section_read_the_synthetic_band():
+    """fit band on tests/synthetic.py's hand-made band, and the report's verdict by its fixed rules."""
+    from synthetic import band_cube
+
+    fit, report = _script("fit"), _script("report")
+    quantities = fit.fit_band(band_cube(), {})
+    by_key = {q["key"]: q for q in quantities}
+    assert by_key["band.points"]["value"] == 64 and by_key["band.windows"]["value"] == 3
+    assert by_key["band.B400_500.fraction.quasiperiodic"]["value"] == pytest.approx(17 / 20)
+    assert by_key["band.window.5_7.B0.4500.width_max"]["value"] == pytest.approx(0.02)
+    assert math.isnan(by_key["band.paper.B0.4.crossing_B"]["value"])
+    json.dumps(quantities)  # what fit.py writes
+    text = "\n".join(report.transition_band({"fit": "band", "quantities": quantities}, ["bandstaircase"]))
+    # 17 quasi-periodic, 10 chaotic, 9 unsettled of 36: none a majority
+    assert "**a mixture of quasi-periodic, chaotic and unsettled points, none a majority**" in text
+    assert "5/7 (B 0.45-0.46" in text and "10/13" in text
+    assert report._band_verdict({"quasiperiodic": 0.6, "chaotic": 0.1, "unsettled": 0.3}, 2) == (
+        "quasi-periodic with locking windows"
+    )
+    assert report._band_verdict({"quasiperiodic": 0.1, "chaotic": 0.7, "unsettled": 0.2}, 2) == "chaotic"
+    assert report._band_verdict({"quasiperiodic": 0.1, "chaotic": 0.2, "unsettled": 0.7}, 0).startswith(
+        "not decided at this resolution"
+    )

@@ -60,7 +60,7 @@ FIGURE_INPUTS: dict[str, dict[str, str | list[str]]] = {
     "lincomp": {"source": "lincomp"},
     "lmcompA": {"sources": "lmcompA"},
     "periodiag": {"cube": "periodiag"},
-    "FreqMu1A0.3": {"cube": "bifurcation_mu1"},
+    "FreqMu1A0.3": {"cube": "bifurcation_mu1", "band_cube": "band_staircase"},
     "periodorbit": {"cube": "periodorbit"},
     "periodiagA": {"cube": "periodiagA"},
     "resonancemu": {"cube": "resonance_mu", "modes_cube": "resonance_modes"},
@@ -81,6 +81,8 @@ FIGURE_INPUTS: dict[str, dict[str, str | list[str]]] = {
     },
     "pitchmap": {"cube": "pitch_map"},
     "pinnedresonance": {"cube": "pinned_resonance"},
+    # beyond the paper (issue 13): the A = 0.3, mu = 1 band classified along B
+    "bandstaircase": {"cube": "band_staircase"},
 }
 
 # The code behind each figure, as paths inside the foilsweep package: the figure rule's code inputs, so
@@ -100,7 +102,7 @@ FIGURE_CODE: dict[str, tuple[str, ...]] = {
     "lincomp": ("figures/linear_comparison.py",),
     "lmcompA": ("figures/linear_comparison.py",),
     "periodiag": ("figures/fixed.py",),
-    "FreqMu1A0.3": ("figures/fixed.py",),
+    "FreqMu1A0.3": ("figures/fixed.py", "figures/dynamics.py", "analysis/dynamics.py"),
     "periodorbit": ("figures/fixed.py",),
     "periodiagA": ("figures/fixed.py",),
     "resonancemu": ("figures/fixed.py",),
@@ -114,10 +116,17 @@ FIGURE_CODE: dict[str, tuple[str, ...]] = {
     "pinnedscaling": ("figures/edges.py", "figures/free.py", "analysis/edges.py"),
     "pitchmap": ("figures/edges.py", "figures/free.py", "analysis/edges.py"),
     "pinnedresonance": ("figures/edges.py", "figures/free.py", "analysis/edges.py"),
+    "bandstaircase": ("figures/dynamics.py", "analysis/dynamics.py"),
 }
 # The code behind every fit (workflows/scripts/fit.py reads cubes only through these; it imports nothing
 # from foilsweep.figures).
-FIT_CODE = ("analysis/cubes.py", "analysis/derived.py", "analysis/paper.py", "analysis/edges.py")
+FIT_CODE = (
+    "analysis/cubes.py",
+    "analysis/derived.py",
+    "analysis/paper.py",
+    "analysis/edges.py",
+    "analysis/dynamics.py",
+)
 
 
 def figure_code(label: str) -> list[str]:
@@ -143,6 +152,8 @@ FIT_INPUTS: dict[str, dict[str, str]] = {
         "pitch": "pitch_map",
         "resonance": "pinned_resonance",
     },
+    # issue 13, item 6: the A = 0.3, mu = 1 band classified along B
+    "band": {"cube": "band_staircase"},
 }
 
 

@@ -119,3 +119,16 @@ pinnedresonance:
   claim: >
     (Not in the paper.) Linear theory: the pinned-free beam's modes are tan beta = tanh beta beside a rigid
     rotation about the pin, so its first heave resonance is at B_1 = 4 pi^2 / beta_1^4 = 0.166 (3.19 clamped).
+bandstaircase:
+  title: "bandstaircase - the A = 0.3, mu = 1 band classified along B (beyond the paper, issue 13)"
+  panels: >
+    (a) largest Lyapunov exponent lambda_1 vs B (non-periodic points with +-1 sigma and the class's zero band
+    3 sigma + ln(P)/P shaded; periodic points ln|rho_1| / N); (b) rotation number vs B, locking windows
+    (plateaus at p/q) and where ours passes p/N of the paper's period-N states; (c) state class vs B with
+    the multiplier crossings (|rho_1| = 1); grey verticals: the paper's states
+  case: "fixed, A = 0.3, mu = 1, B from 0.30 to 0.62, each point from rest, settled or 200 periods"
+  claim: >
+    (Not in the paper, which calls every state that does not return within 20 periods "non-periodic".) As B
+    falls: sym P1, asym P1 (0.5), asym P13 (0.48), asym P10 (0.45), asym P5 (0.4), sym P1 (0.35), sym P3
+    (0.33), non-periodic (0.31), sym P9 (0.3): high-period orbits between non-periodic stretches, which is
+    what mode locking on a torus would look like. Our answer is the report's "The transition band" section.

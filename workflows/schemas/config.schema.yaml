@@ -31,13 +31,13 @@ properties:
   figures:
     description: >
       Figure labels to build (FIGURES.md labels without `fig:`); default all of them: the paper's fourteen
-      and the three beyond it (pinnedscaling, pitchmap, pinnedresonance).
+      and the four beyond it (pinnedscaling, pitchmap, pinnedresonance, bandstaircase).
     type: array
     uniqueItems: true
     items:
       enum: [lincomp, lmcompA, periodiag, FreqMu1A0.3, periodorbit, periodiagA, resonancemu, resonanceA,
              SwimBvsMut, SwimMode, mutscaling, boundarylayer, SwimBvsA, SwimModeA, pinnedscaling, pitchmap,
-             pinnedresonance]
+             pinnedresonance, bandstaircase]
   dask:
     description: How each sweep job runs its points.
     type: object

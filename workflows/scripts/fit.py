@@ -19,7 +19,7 @@ import numpy as np
 
 import foilsweep
 from foilsweep import linear
-from foilsweep.analysis import edges, paper
+from foilsweep.analysis import dynamics, edges, paper
 from foilsweep.analysis.cubes import (
     boundary_layer_curves,
     boundary_layer_fits,
@@ -500,6 +500,159 @@ def fit_leading_edge(cube, pinned, short, pinned_short, layer, pitch, resonance,
     return out
 
 
+#: the band's parts the report speaks of: below the paper's P5 (0.30-0.40, where the paper has sym P1, P3,
+#: P9 and non-periodic), the paper's asym P13/P10/P5 stretch (0.40-0.50), the P1 side (0.50 and above)
+BAND_RANGES = ((0.30, 0.40), (0.40, 0.50), (0.50, 0.62 + 1e-9))
+
+
+def fit_band(cube, options) -> list[dict]:
+    """Issue 13, item 6: the A = 0.3, mu = 1 band classified along B (analysis.dynamics.band_staircase):
+    fractions of each class (whole range and three parts), lambda_1 of the non-periodic points, the locking
+    windows (rotation-number plateaus at p/q, q > 1) with their B widths, where our rotation number passes
+    p/N of the paper's period-N states, and the multiplier crossings. Nothing here is compared with a paper
+    value: the paper gives no rotation numbers or exponents."""
+    band = dynamics.band_staircase(only(cube, keep=("B",)))
+    spacing = band["spacing"]
+    out = [
+        quantity("band.points", "classified points", band["total"], note=f"grid spacing {spacing:.3g}"),
+        quantity("band.failed", "failed points (not classified)", band["failed_points"]),
+        quantity("band.spacing", "B spacing of the grid", spacing),
+        quantity("band.lyapunov_periods", "periods lambda_1 is averaged over (P)", band["lyapunov_periods"]),
+    ]
+    for name, value in band["fractions"].items():
+        out.append(
+            quantity(
+                f"band.fraction.{name}",
+                f"fraction of the points {name}",
+                value,
+                note=f"{band['counts'][name]} of {band['total']}",
+            )
+        )
+    for lo, hi in BAND_RANGES:
+        part = dynamics.class_fractions(band, lo, hi)
+        key = f"band.B{1000 * lo:.0f}_{1000 * hi:.0f}"  # in thousandths: dots would split the key
+        for name in ("periodic", "quasiperiodic", "chaotic", "unsettled"):
+            out.append(
+                quantity(
+                    f"{key}.fraction.{name}",
+                    f"fraction {name}, {fmt(lo)} <= B < {fmt(round(hi, 6))}",
+                    part["fractions"][name],
+                    note=f"{part['counts'][name]} of {part['points']}",
+                )
+            )
+    lr = band["lyapunov_range"]
+    if lr.get("points"):
+        out += [
+            quantity(
+                "band.lyapunov.min",
+                "smallest lambda_1 of the non-periodic points",
+                lr["min"],
+                note=f"+- {lr['min_error']:.2g} at B = {lr['min_B']:.4g}",
+            ),
+            quantity(
+                "band.lyapunov.max",
+                "largest lambda_1 of the non-periodic points",
+                lr["max"],
+                note=f"+- {lr['max_error']:.2g} at B = {lr['max_B']:.4g}",
+            ),
+            quantity(
+                "band.lyapunov.median",
+                "median lambda_1 of the non-periodic points",
+                lr["median"],
+                note=f"{lr['points']} points",
+            ),
+            quantity(
+                "band.lyapunov.zero_band",
+                "non-periodic points with |lambda_1| <= 3 sigma + ln(P)/P",
+                lr["within_zero_band"],
+                note=f"of {lr['points']}",
+            ),
+        ]
+    for name, value in band["unsettled_split"].items():
+        words = {
+            "zero": "inside the zero band (rotation number not converged)",
+            "negative": "below it (contracting: settling, or a period > 20)",
+            "positive": "above it",
+        }[name]
+        out.append(quantity(f"band.unsettled.{name}", f"unsettled points with lambda_1 {words}", value))
+    windows = [w for w in band["windows"] if w["q"] > 1]
+    out.append(
+        quantity(
+            "band.windows",
+            "locking windows p/q with q > 1 (rotation-number plateaus)",
+            len(windows),
+            note="a window needs a periodic point or >= 2 points on p/q",
+        )
+    )
+    for w in windows:
+        key = f"band.window.{w['p']}_{w['q']}.B{w['lower']:.4f}"
+        where = (
+            f"B {w['lower']:.4g}-{w['upper']:.4g}, {w['points']} point(s), "
+            f"{'/'.join(w['classes'])}, periods {w['periods']}"
+            + (f", symmetric {w['symmetric']}" if w["symmetric"] else "")
+        )
+        out += [
+            quantity(
+                f"{key}.width_max",
+                f"width of the {w['p']}/{w['q']} window, at most",
+                w["width_max"],
+                note=where,
+            ),
+            quantity(f"{key}.width_min", f"width of the {w['p']}/{w['q']} window, at least", w["width_min"]),
+        ]
+    for w in band["windows"]:
+        if w["q"] == 1:
+            out.append(
+                quantity(
+                    f"band.p1.B{w['lower']:.4f}.upper",
+                    f"upper end of a period-1 stretch from B = {w['lower']:.4g}",
+                    w["upper"],
+                    note=f"{w['points']} points, symmetric {w['symmetric']}",
+                )
+            )
+    for s in band["paper_states"]:
+        label = state_label(s["period"], s["symmetric"])
+        key = f"band.paper.B{fmt(s['paper_B'])}"
+        c = s["rotation_crossing"]
+        ours = f"ours at B = {s['ours_B']:.4g}: {s['ours_class']}" + (
+            f" P{s['ours_period']}"
+            if s["ours_period"]
+            else f", rotation {s['ours_rotation']:.4f} +- {s['ours_rotation_error']:.1g}"
+        )
+        out.append(
+            quantity(
+                f"{key}.crossing_B",
+                f"B where our rotation number is p/{s['period']} (paper: {label} at B = {fmt(s['paper_B'])})",
+                c["B"] if c else math.nan,
+                note=(
+                    f"{c['p']}/{c['q']}, {c['distance']:+.3g} from the paper's B, between"
+                    f" {'/'.join(c['classes'])} points known to {c['rotation_error']:.1g}; "
+                    if c
+                    else "our rotation number passes no p/N where it is known; "
+                )
+                + ours,
+            )
+        )
+        out.append(
+            quantity(
+                f"{key}.found",
+                f"points of period {s['period']} anywhere in the band",
+                len(s["found_at"]),
+                note=", ".join(f"{b:.4g}" for b in s["found_at"][:12]) or "none",
+            )
+        )
+    for k, c in enumerate(band["crossings"]):
+        out.append(
+            quantity(
+                f"band.crossing.{k}.{c['kind']}",
+                f"|rho_1| = 1 ({c['kind'].replace('_', ' ')}) of a P{c['period']}",
+                c["value"],
+                note=f"{c['method']} between B = {c['lower']:.4g} and {c['upper']:.4g}",
+            )
+        )
+    return out
+
+
 FITS = {
     "lincomp": fit_lincomp,
     "periodorbit": fit_periodorbit,
@@ -509,6 +662,7 @@ FITS = {
     "scaling": fit_scaling,
     "boundary_layer": fit_boundary_layer,
     "leading_edge": fit_leading_edge,
+    "band": fit_band,
 }
 
 

@@ -206,6 +206,123 @@ def beyond_the_paper(record: dict, figures: list[str]) -> list[str]:
     return lines + [""]
 
 
+def _note(record: dict, key: str) -> str:
+    for q in record["quantities"]:
+        if q["key"] == key:
+            return q.get("note") or ""
+    return ""
+
+
+def _band_verdict(fractions: dict[str, float], windows: int) -> str:
+    """What the non-periodic points are, from their class fractions (of the non-periodic points only)."""
+    q, c, u = (fractions.get(k, 0.0) for k in ("quasiperiodic", "chaotic", "unsettled"))
+    if q >= 0.5:
+        return (
+            "quasi-periodic with locking windows" if windows else "quasi-periodic, no locking window resolved"
+        )
+    if c >= 0.5:
+        return "chaotic"
+    if u >= 0.5:
+        return "not decided at this resolution: most of its non-periodic points are unsettled"
+    return "a mixture of quasi-periodic, chaotic and unsettled points, none a majority"
+
+
+def transition_band(record: dict, figures: list[str]) -> list[str]:
+    """Issue 13's question answered from the band fit: is the A = 0.3, mu = 1 band quasi-periodic with
+    locking windows, chaotic, or something else? Every number is read from the fit; the verdict follows the
+    class fractions by fixed rules (_band_verdict), not a conclusion written in advance."""
+    lines = ["## Beyond the paper: the transition band (A = 0.3, mu = 1)", ""]
+    points = _q(record, "band.points")
+    if not (math.isfinite(points) and points > 0):
+        return lines + ["No classified points.", ""]
+    classes = ("periodic", "quasiperiodic", "chaotic", "unsettled")
+    counts = {k: round(_q(record, f"band.fraction.{k}") * points) for k in classes}
+    nonperiodic = sum(counts[k] for k in classes[1:])
+    windows = int(_q(record, "band.windows")) if math.isfinite(_q(record, "band.windows")) else 0
+    spacing = _q(record, "band.spacing")
+    share = {k: counts[k] / nonperiodic for k in classes[1:]} if nonperiodic else {}
+    verdict = _band_verdict(share, windows) if nonperiodic else "periodic throughout"
+    text = (
+        "**Is the paper's transition band quasi-periodic with locking windows, or chaotic?**"
+        f" On {int(points)}"
+        f" points from B = 0.30 to 0.62 (spacing {spacing:.2g}, each from rest;"
+        f" {int(_q(record, 'band.failed'))} failed), {counts['periodic']} are periodic and {nonperiodic}"
+        " non-periodic, of which "
+        + ", ".join(f"{counts[k]} {k}" for k in classes[1:])
+        + f". By the class's rules the non-periodic band is **{verdict}**."
+    )
+    parts = []
+    for key in sorted(
+        {q["key"].split(".")[1] for q in record["quantities"] if q["key"].startswith("band.B")}
+    ):
+        lo, hi = (f"{int(v) / 1000:g}" for v in key[1:].split("_"))  # thousandths
+        fr = {k: _q(record, f"band.{key}.fraction.{k}") for k in classes}
+        if all(math.isfinite(v) for v in fr.values()):
+            parts.append(f"{lo} <= B < {hi}: " + ", ".join(f"{100 * fr[k]:.0f} % {k}" for k in classes))
+    if parts:
+        text += " By part: " + "; ".join(parts) + "."
+    lo, hi = _q(record, "band.lyapunov.min"), _q(record, "band.lyapunov.max")
+    if math.isfinite(lo):
+        text += (
+            f" lambda_1 of the non-periodic points runs from {lo:+.3f} ({_note(record, 'band.lyapunov.min')})"
+            f" to {hi:+.3f} ({_note(record, 'band.lyapunov.max')}), median"
+            f" {_q(record, 'band.lyapunov.median'):+.3f} per period over"
+            f" {int(_q(record, 'band.lyapunov_periods'))} periods;"
+            f" {int(_q(record, 'band.lyapunov.zero_band'))}"
+            f" of {nonperiodic} lie inside the zero band 3 sigma + ln(P)/P. Of the unsettled points,"
+            f" {int(_q(record, 'band.unsettled.zero'))} have lambda_1 zero within it but a rotation number"
+            " whose halves differ by more than 1e-4 (no torus by the test),"
+            f" {int(_q(record, 'band.unsettled.negative'))}"
+            " are contracting but not periodic within 20 periods."
+        )
+    lines.append(text)
+    found = [
+        (q["key"], q["value"], q.get("note") or "")
+        for q in record["quantities"]
+        if q["key"].startswith("band.window.") and q["key"].endswith(".width_max")
+    ]
+    if found:
+        items = []
+        for key, width, note in found:
+            pq = key.split(".")[2].replace("_", "/")
+            items.append(f"{pq} ({note}; width <= {width:.2g})")
+        lines += [
+            "",
+            f"**Locking windows** (rotation-number plateaus at p/q, q > 1): {len(found)}: "
+            + "; ".join(items)
+            + ".",
+        ]
+    else:
+        lines += [
+            "",
+            "**Locking windows:** none at q > 1 on this grid (a window narrower than the spacing can be"
+            " missed).",
+        ]
+    placed = []
+    for q in record["quantities"]:
+        if q["key"].startswith("band.paper.") and q["key"].endswith(".crossing_B"):
+            found_key = q["key"].replace(".crossing_B", ".found")
+            where = f"B = {q['value']:.4g}" if math.isfinite(q["value"]) else "nowhere"
+            placed.append(
+                f"{q['label'].split('(paper: ')[1].rstrip(')')}: our rotation number is p/N at {where}"
+                f" ({q.get('note') or ''}); period N found at {_note(record, found_key)}"
+            )
+    if placed:
+        lines += ["", "**Where the paper's period-N states would sit.** " + "; ".join(placed) + "."]
+    crossings = [
+        f"{q['key'].split('.')[-1].replace('_', ' ')} at B = {q['value']:.4g}"
+        f" ({q['label'].split(') of a ')[-1]},"
+        f" {q.get('note') or ''})"
+        for q in record["quantities"]
+        if q["key"].startswith("band.crossing.")
+    ]
+    if crossings:
+        lines += ["", "**Multiplier crossings** (|rho_1| = 1): " + "; ".join(crossings) + "."]
+    if "bandstaircase" in figures:
+        lines += ["", "Figure: [bandstaircase](figures/bandstaircase.png)."]
+    return lines + [""]
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--claims", required=True)
@@ -263,6 +380,8 @@ def main(argv=None) -> int:
             record = json.load(handle)
         if record["fit"] == "leading_edge":
             lines += beyond_the_paper(record, args.figures)
+        if record["fit"] == "band":
+            lines += transition_band(record, args.figures)
     lines += ["## Figures", ""]
     for label in args.figures:
         claim = claims.get(label, {})
