@@ -41,3 +41,4 @@ profiles:
       pinned_layer: {grid: {mu_t: [100.0, 1000.0]}, numerics: {n: 24, steps_per_period: 100}, store: {phases: 4}}
       pitch_map: {grid: {mu_t: [100.0], pitch: [0.0, 0.3], pitch_phase: [-1.5, 1.5]}}
       pinned_resonance: {grid: {A: [0.01], B: [0.05, 0.2]}}
+      band_staircase: {grid: {B: [0.45, 0.6]}, dynamics: {floquet: true, lyapunov_periods: 2}}

@@ -7,7 +7,7 @@ results: results       # every output goes under here (config/paper.yaml: result
 
 figures: [lincomp, lmcompA, periodiag, FreqMu1A0.3, periodorbit, periodiagA, resonancemu, resonanceA,
           SwimBvsMut, SwimMode, mutscaling, boundarylayer, SwimBvsA, SwimModeA,
-          pinnedscaling, pitchmap, pinnedresonance]
+          pinnedscaling, pitchmap, pinnedresonance, bandstaircase]
 
 dask:
   scheduler: null        # null: local cluster per sweep job; tcp://host:8786: a running scheduler; synchronous
@@ -152,3 +152,10 @@ profiles:
           B: {num: 30}
         periods: 80
         window: 20
+      # beyond the paper (issue 13): the band classified along B
+      band_staircase:
+        grid:
+          B: {num: 33}                             # Delta B = 0.01: the shape of the staircase, no 1e-3 windows
+        periods: 100
+        window: 40
+        dynamics: {floquet: true, lyapunov_periods: 40}
