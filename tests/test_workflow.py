@@ -382,3 +382,6 @@ def test_band_fit_and_its_report_section_read_the_synthetic_band():
     assert report._band_verdict({"quasiperiodic": 0.1, "chaotic": 0.2, "unsettled": 0.7}, 0).startswith(
         "not decided at this resolution"
     )
+    assert report._band_verdict({"quasiperiodic": 0.05, "chaotic": 0.47, "unsettled": 0.48}, 3).startswith(
+        "chaotic and unsettled in comparable parts, not quasi-periodic: only 5 %"
+    )

@@ -224,6 +224,11 @@ def _band_verdict(fractions: dict[str, float], windows: int) -> str:
         return "chaotic"
     if u >= 0.5:
         return "not decided at this resolution: most of its non-periodic points are unsettled"
+    if q < 0.25:
+        return (
+            "chaotic and unsettled in comparable parts, not quasi-periodic: only"
+            f" {100 * q:.0f} % of its non-periodic points pass the torus test"
+        )
     return "a mixture of quasi-periodic, chaotic and unsettled points, none a majority"
 
 
