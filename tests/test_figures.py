@@ -333,26 +333,21 @@ def test_old_names_of_the_moved_reductions_still_import():
 
 
 def test_FreqMu1A03_overlays_the_band_classes_only_when_given_a_band_cube():
-    def class_legend(fig):
-        texts = [t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
-        texts += [
-            t.get_text()
-            for ax in fig.axes
-            for a in ax.artists
-            if hasattr(a, "get_texts")
-            for t in a.get_texts()
-        ]
-        return [t for t in texts if t in ("periodic", "quasiperiodic", "chaotic", "unsettled")]
+    names = ("periodic ", "quasiperiodic ", "chaotic ", "unsettled ")
 
-    plain = figures.FIGURES["FreqMu1A0.3"](**cubes_for("FreqMu1A0.3"))
-    assert class_legend(plain) == []
+    def rows(fig):
+        return [t.get_text() for t in panels(fig)[0].texts if t.get_text() in names]
+
+    assert rows(figures.FIGURES["FreqMu1A0.3"](**cubes_for("FreqMu1A0.3"))) == []
     band = band_cube()
     fig = figures.FIGURES["FreqMu1A0.3"](**cubes_for("FreqMu1A0.3"), band_cube=band)
-    assert class_legend(fig) == ["periodic", "quasiperiodic", "chaotic", "unsettled"]
-    # one strip marker per classified band point (the failed one is not classified)
+    assert rows(fig) == list(names)
+    # one marker per classified band point (the failed one is not classified), one row per class
     ax = panels(fig)[0]
-    strip = [line for line in ax.get_lines() if len(line.get_ydata()) and np.all(line.get_ydata() == 0.95)]
-    assert sum(len(line.get_xdata()) for line in strip) == band.sizes["B"] - 1
+    heights = (0.97, 0.93, 0.89, 0.85)
+    strip = {y: line for line in ax.get_lines() for y in heights if np.allclose(line.get_ydata(), y)}
+    assert sum(len(line.get_xdata()) for line in strip.values()) == band.sizes["B"] - 1
+    assert len(strip[0.89].get_xdata()) == 10  # chaotic: 0.35 ... 0.40 without the P5
 
 
 def test_bandstaircase_marks_the_windows_the_paper_states_and_the_crossings():

@@ -31,30 +31,27 @@ CROSSING_STYLE = {
 }
 
 
-def class_handles(classes) -> list[Line2D]:
-    """Legend handles for the classes present, in CLASS_ORDER."""
-    return [
-        Line2D([], [], linestyle="none", markersize=5, label=name, **CLASS_STYLE[name])
-        for name in CLASS_ORDER
-        if name in set(classes)
-    ]
-
-
-def draw_class_strip(ax, band: dict, y: float, transform=None, size: float = 3.5) -> None:
-    """One class marker per band point at height y (axes coordinates with the x-axis transform)."""
-    transform = ax.get_xaxis_transform() if transform is None else transform
-    for name in CLASS_ORDER:
+def draw_class_rows(ax, band: dict, top: float = 0.97, step: float = 0.04, size: float = 2.5) -> list[str]:
+    """One row per class present (axes heights top, top - step, ...), one marker per band point of that
+    class at its B, the class named at the row's left: on a B axis a few times wider than the band, rows
+    keep the classes apart where one strip would hide all but the last drawn. Returns the rows' classes."""
+    transform = ax.get_xaxis_transform()
+    rows = [name for name in CLASS_ORDER if (band["dynamics"] == name).any()]
+    left = float(np.min(band["B"])) if band["B"].size else 0.0
+    for k, name in enumerate(rows):
+        y = top - k * step
         mask = band["dynamics"] == name
-        if mask.any():
-            ax.plot(
-                band["B"][mask],
-                np.full(int(mask.sum()), y),
-                linestyle="none",
-                markersize=size,
-                transform=transform,
-                clip_on=False,
-                **CLASS_STYLE[name],
-            )
+        ax.plot(
+            band["B"][mask],
+            np.full(int(mask.sum()), y),
+            linestyle="none",
+            markersize=size,
+            transform=transform,
+            clip_on=False,
+            **CLASS_STYLE[name],
+        )
+        ax.text(left, y, f"{name} ", transform=transform, fontsize=5, ha="right", va="center")
+    return rows
 
 
 def _paper_marks(axes, band: dict) -> None:

@@ -190,22 +190,23 @@ def plot_FreqMu1A03(cube: xr.Dataset, f_max: float = 4.0, band_cube: xr.Dataset 
         # analysis/dynamics.py among its code inputs (workflows/lib/paths.py FIGURE_CODE)
         from foilsweep.analysis.dynamics import band_staircase
 
-        from .dynamics import class_handles, draw_class_strip
+        from .dynamics import draw_class_rows
 
         band = band_staircase(only(band_cube, keep=("B",)))
+        rows = len({str(c) for c in band["dynamics"]})
         low, high = ax.get_ylim()
-        ax.set_ylim(low, high + 0.16 * (high - low))  # room for the strip above the maxima
-        draw_class_strip(ax, band, 0.95, size=3)
-        ax.legend(
-            handles=class_handles(band["dynamics"]),
-            loc="upper left",
-            bbox_to_anchor=(0.0, 0.92),
-            fontsize=5.5,
-            ncols=2,
-            title=rf"class, band cube ($\Delta B = {band['spacing']:.2g}$)",
-            title_fontsize=5.5,
+        room = 0.06 + 0.04 * rows  # the rows' share of the panel's height, above the maxima
+        ax.set_ylim(low, low + (high - low) / (1 - room))
+        draw_class_rows(ax, band, top=0.97, step=0.04)
+        ax.text(
+            0.99,
+            0.99 - room,
+            rf"state class, band cube ($\Delta B = {band['spacing']:.2g}$)",
+            transform=ax.transAxes,
+            fontsize=5,
+            ha="right",
+            va="bottom",
         )
-        ax.add_artist(ax.get_legend())
     ax.legend(loc="lower right", fontsize=6, markerscale=2)
     ax.axhline(0.0, color="0.7", linewidth=0.5)
     ax.set_xlabel(LABELS["B"])
