@@ -42,3 +42,4 @@ profiles:
       pitch_map: {grid: {mu_t: [100.0], pitch: [0.0, 0.3], pitch_phase: [-1.5, 1.5]}}
       pinned_resonance: {grid: {A: [0.01], B: [0.05, 0.2]}}
       band_staircase: {grid: {B: [0.45, 0.6]}, dynamics: {floquet: true, lyapunov_periods: 2}}
+      band_staircase_fine: {grid: {B: [0.37, 0.376]}, dynamics: {floquet: true, lyapunov_periods: 2}}

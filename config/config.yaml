@@ -159,3 +159,9 @@ profiles:
         periods: 100
         window: 40
         dynamics: {floquet: true, lyapunov_periods: 40}
+      band_staircase_fine:
+        grid:
+          B: {num: 7}                              # Delta B = 0.005 over 0.355-0.385
+        periods: 100
+        window: 40
+        dynamics: {floquet: true, lyapunov_periods: 40}

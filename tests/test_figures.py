@@ -172,7 +172,7 @@ def cubes_for(label: str) -> dict:
         "pinnedresonance": lambda: dict(
             cube=c([0.01, 0.1], np.geomspace(0.002, 3.0, 20), 0.1, failed=[(1, 3, 0)])
         ),
-        "bandstaircase": lambda: dict(cube=band_cube()),
+        "bandstaircase": lambda: dict(cube=band_cube(), fine_cube=band_cube().sel(B=slice(0.36, 0.40))),
     }[label]()
 
 
@@ -359,3 +359,12 @@ def test_bandstaircase_marks_the_windows_the_paper_states_and_the_crossings():
     assert any(
         line.get_linestyle() == ":" and line.get_xdata()[0] == pytest.approx(0.4975) for line in cls.lines
     )
+
+
+def test_bandstaircase_draws_a_fine_cube_only_when_given_one():
+    plain = figures.FIGURES["bandstaircase"](cube=band_cube())
+    fine = band_cube().sel(B=slice(0.36, 0.40))
+    both = figures.FIGURES["bandstaircase"](cube=band_cube(), fine_cube=fine)
+    assert "points at" not in plain.get_suptitle() and f"+ {fine.sizes['B']} points at" in both.get_suptitle()
+    small = [line for line in panels(both)[1].get_lines() if line.get_markersize() == 1.6]
+    assert sum(len(line.get_xdata()) for line in small) == fine.sizes["B"]

@@ -382,6 +382,11 @@ def test_band_fit_and_its_report_section_read_the_synthetic_band():
     assert report._band_verdict({"quasiperiodic": 0.1, "chaotic": 0.2, "unsettled": 0.7}, 0).startswith(
         "not decided at this resolution"
     )
+    fine = fit.FITS["band_fine"](band_cube(), {})
+    assert not [q for q in fine if q["key"].startswith("band.B")]  # no fixed sub-ranges on the fine grid
+    text = "\n".join(report.locking_stretch({"fit": "band_fine", "quantities": fine}))
+    assert "3 windows at q > 1" in text and "5/7 (B 0.45-0.46, 3 point(s), quasiperiodic" in text
+    assert "width 0.01 to 0.02" in text
     assert report._band_verdict({"quasiperiodic": 0.05, "chaotic": 0.47, "unsettled": 0.48}, 3).startswith(
         "chaotic and unsettled in comparable parts, not quasi-periodic: only 5 %"
     )

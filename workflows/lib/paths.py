@@ -82,7 +82,7 @@ FIGURE_INPUTS: dict[str, dict[str, str | list[str]]] = {
     "pitchmap": {"cube": "pitch_map"},
     "pinnedresonance": {"cube": "pinned_resonance"},
     # beyond the paper (issue 13): the A = 0.3, mu = 1 band classified along B
-    "bandstaircase": {"cube": "band_staircase"},
+    "bandstaircase": {"cube": "band_staircase", "fine_cube": "band_staircase_fine"},
 }
 
 # The code behind each figure, as paths inside the foilsweep package: the figure rule's code inputs, so
@@ -154,6 +154,8 @@ FIT_INPUTS: dict[str, dict[str, str]] = {
     },
     # issue 13, item 6: the A = 0.3, mu = 1 band classified along B
     "band": {"cube": "band_staircase"},
+    # the same on the locking stretch 0.355-0.385 at 4x the resolution (the windows' edges)
+    "band_fine": {"cube": "band_staircase_fine"},
 }
 
 

@@ -505,7 +505,7 @@ def fit_leading_edge(cube, pinned, short, pinned_short, layer, pitch, resonance,
 BAND_RANGES = ((0.30, 0.40), (0.40, 0.50), (0.50, 0.62 + 1e-9))
 
 
-def fit_band(cube, options) -> list[dict]:
+def fit_band(cube, options, ranges=BAND_RANGES) -> list[dict]:
     """Issue 13, item 6: the A = 0.3, mu = 1 band classified along B (analysis.dynamics.band_staircase):
     fractions of each class (whole range and three parts), lambda_1 of the non-periodic points, the locking
     windows (rotation-number plateaus at p/q, q > 1) with their B widths, where our rotation number passes
@@ -528,7 +528,7 @@ def fit_band(cube, options) -> list[dict]:
                 note=f"{band['counts'][name]} of {band['total']}",
             )
         )
-    for lo, hi in BAND_RANGES:
+    for lo, hi in ranges:
         part = dynamics.class_fractions(band, lo, hi)
         key = f"band.B{1000 * lo:.0f}_{1000 * hi:.0f}"  # in thousandths: dots would split the key
         for name in ("periodic", "quasiperiodic", "chaotic", "unsettled"):
@@ -663,6 +663,7 @@ FITS = {
     "boundary_layer": fit_boundary_layer,
     "leading_edge": fit_leading_edge,
     "band": fit_band,
+    "band_fine": lambda cube, options: fit_band(cube, options, ranges=()),
 }
 
 

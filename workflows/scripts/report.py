@@ -328,6 +328,30 @@ def transition_band(record: dict, figures: list[str]) -> list[str]:
     return lines + [""]
 
 
+def _windows_text(record: dict) -> list[str]:
+    items = []
+    for q in record["quantities"]:
+        if q["key"].startswith("band.window.") and q["key"].endswith(".width_max"):
+            pq = q["key"].split(".")[2].replace("_", "/")
+            low = _q(record, q["key"].replace(".width_max", ".width_min"))
+            items.append(f"{pq} ({q.get('note') or ''}; width {low:.2g} to {q['value']:.2g})")
+    return items
+
+
+def locking_stretch(record: dict) -> list[str]:
+    """The band_fine fit: the locking windows of the finer sweep, with their widths."""
+    points, spacing = _q(record, "band.points"), _q(record, "band.spacing")
+    if not (math.isfinite(points) and points > 0):
+        return []
+    classes = ("periodic", "quasiperiodic", "chaotic", "unsettled")
+    counts = ", ".join(f"{round(_q(record, f'band.fraction.{k}') * points)} {k}" for k in classes)
+    items = _windows_text(record)
+    text = f"**The locking stretch at spacing {spacing:.2g}** ({int(points)} points: {counts}):" + (
+        f" {len(items)} windows at q > 1: " + "; ".join(items) + "." if items else " no window at q > 1."
+    )
+    return [text, ""]
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--claims", required=True)
@@ -387,6 +411,8 @@ def main(argv=None) -> int:
             lines += beyond_the_paper(record, args.figures)
         if record["fit"] == "band":
             lines += transition_band(record, args.figures)
+        if record["fit"] == "band_fine":
+            lines += locking_stretch(record)
     lines += ["## Figures", ""]
     for label in args.figures:
         claim = claims.get(label, {})

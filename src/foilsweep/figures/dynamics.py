@@ -76,12 +76,16 @@ def _paper_marks(axes, band: dict) -> None:
 
 
 @styled
-def plot_bandstaircase(cube: xr.Dataset) -> Figure:
+def plot_bandstaircase(cube: xr.Dataset, fine_cube: xr.Dataset | None = None) -> Figure:
     """fig:bandstaircase: (a) the largest Lyapunov exponent lambda_1 vs B (non-periodic points with their
     3-sigma + ln(P)/P band around 0 shaded; periodic points ln|rho_1| / N from their Floquet multiplier);
     (b) the rotation number vs B with the locking windows (plateaus at p/q) and where our rotation number
     passes the paper's period-N states as p/N; (c) the state class vs B with the multiplier crossings.
-    Grey verticals: the B where the paper reports its states (labelled above (a))."""
+    Grey verticals: the B where the paper reports its states (named in (c)).
+
+    With ``fine_cube`` (the same protocol on a finer stretch, e.g. band_staircase_fine), its points are drawn
+    small on the same axes (the class's markers; in (b) its windows as purple bars), and counted in the title.
+    """
     cube = only(cube, keep=("B",))
     band = band_staircase(cube)
     B = band["B"]
@@ -209,12 +213,32 @@ def plot_bandstaircase(cube: xr.Dataset) -> Figure:
             title_fontsize=6,
         )
     panel_label(ax_c, 2, "state class (foilsweep.dynamics.classify)")
+    fine_note = ""
+    if fine_cube is not None:
+        fine = band_staircase(only(fine_cube, keep=("B",)))
+        for name in CLASS_ORDER:
+            m = fine["dynamics"] == name
+            if not m.any():
+                continue
+            small = dict(linestyle="none", markersize=1.6, alpha=0.8, **CLASS_STYLE[name])
+            y = np.where(name == "periodic", fine["floquet_exponent"], fine["lyapunov"])[m]
+            ax_l.plot(fine["B"][m], y, **small)
+            ax_r.plot(fine["B"][m], fine["rotation_number"][m], **small)
+            ax_c.plot(fine["B"][m], np.full(int(m.sum()), codes[name] - 0.25), **small)
+        for w in fine["windows"]:
+            if w["q"] > 1:
+                ax_r.plot([w["lower"], w["upper"]], [w["rotation"]] * 2, color="C4", linewidth=1.2, alpha=0.8)
+        lo, hi = (fine["B"].min(), fine["B"].max()) if fine["B"].size else (np.nan, np.nan)
+        fine_note = (
+            f"\n+ {fine['total']} points at $\\Delta B = {fine['spacing']:.2g}$ in [{lo:.3g}, {hi:.3g}]"
+            " (small markers; in (c) below each row)"
+        )
     _paper_marks(axes[:, 0], band)
     A = float(np.asarray(cube["A"].values).ravel()[0]) if "A" in cube.coords else float("nan")
     mu = float(np.asarray(cube["mu_t"].values).ravel()[0]) if "mu_t" in cube.coords else float("nan")
     fig.suptitle(
         rf"Band staircase, $A = {fmt(A)}$, $\mu = {fmt(mu)}$, $\Delta B = {band['spacing']:.2g}$,"
-        f" {band['total']} points ({band['failed_points']} failed)",
+        f" {band['total']} points ({band['failed_points']} failed){fine_note}",
         fontsize=9,
     )
     return fig
