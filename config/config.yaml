@@ -155,10 +155,10 @@ profiles:
       # beyond the paper (issue 13): the band classified along B
       band_staircase:
         grid:
-          B: {num: 33}                             # Delta B = 0.01: the shape of the staircase, no 1e-3 windows
+          B: {num: 17}                             # Delta B = 0.02: the shape of the band, no 1e-3 windows
         periods: 100
         window: 40
-        dynamics: {floquet: true, lyapunov_periods: 40}
+        dynamics: {floquet: true, lyapunov_periods: 30}  # 52 core-s of points (33 points, 40: 137)
       band_staircase_fine:
         grid:
           B: {num: 7}                              # Delta B = 0.005 over 0.355-0.385
