@@ -369,7 +369,12 @@ def test_band_fit_and_its_report_section_read_the_synthetic_band():
     assert by_key["band.points"]["value"] == 64 and by_key["band.windows"]["value"] == 3
     assert by_key["band.B400_500.fraction.quasiperiodic"]["value"] == pytest.approx(17 / 20)
     assert by_key["band.window.5_7.B0.4500.width_max"]["value"] == pytest.approx(0.02)
-    assert math.isnan(by_key["band.paper.B0.4.crossing_B"]["value"])
+    # no p/5 crossing: said in the note, no NaN in the table (the report's numbers must all be finite)
+    assert (
+        "band.paper.B0.4.crossing_B" not in by_key
+        and "passes no p/N" in by_key["band.paper.B0.4.found"]["note"]
+    )
+    assert all(math.isfinite(q["value"]) for q in quantities)
     json.dumps(quantities)  # what fit.py writes
     text = "\n".join(report.transition_band({"fit": "band", "quantities": quantities}, ["bandstaircase"]))
     # 17 quasi-periodic, 10 chaotic, 9 unsettled of 36: none a majority

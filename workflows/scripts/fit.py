@@ -619,26 +619,28 @@ def fit_band(cube, options, ranges=BAND_RANGES) -> list[dict]:
             if s["ours_period"]
             else f", rotation {s['ours_rotation']:.4f} +- {s['ours_rotation_error']:.1g}"
         )
-        out.append(
-            quantity(
-                f"{key}.crossing_B",
-                f"B where our rotation number is p/{s['period']} (paper: {label} at B = {fmt(s['paper_B'])})",
-                c["B"] if c else math.nan,
-                note=(
-                    f"{c['p']}/{c['q']}, {c['distance']:+.3g} from the paper's B, between"
-                    f" {'/'.join(c['classes'])} points known to {c['rotation_error']:.1g}; "
-                    if c
-                    else "our rotation number passes no p/N where it is known; "
-                )
-                + ours,
-            )
+        paper_label = f"(paper: {label} at B = {fmt(s['paper_B'])})"
+        crossing = (
+            f"our rotation number is {c['p']}/{c['q']} at B = {c['B']:.4g} ({c['distance']:+.3g} from the"
+            f" paper's B, between {'/'.join(c['classes'])} points known to {c['rotation_error']:.1g})"
+            if c
+            else "our rotation number passes no p/N where it is known"
         )
+        if c:
+            out.append(
+                quantity(
+                    f"{key}.crossing_B",
+                    f"B where our rotation number is p/{s['period']} {paper_label}",
+                    c["B"],
+                    note=crossing,
+                )
+            )
         out.append(
             quantity(
                 f"{key}.found",
-                f"points of period {s['period']} anywhere in the band",
+                f"points of period {s['period']} anywhere in the band {paper_label}",
                 len(s["found_at"]),
-                note=", ".join(f"{b:.4g}" for b in s["found_at"][:12]) or "none",
+                note=f"at {', '.join(f'{b:.4g}' for b in s['found_at'][:12]) or 'none'}; {crossing}; {ours}",
             )
         )
     for k, c in enumerate(band["crossings"]):
@@ -650,7 +652,9 @@ def fit_band(cube, options, ranges=BAND_RANGES) -> list[dict]:
                 note=f"{c['method']} between B = {c['lower']:.4g} and {c['upper']:.4g}",
             )
         )
-    return out
+    # numbers only: what is undefined on a grid (a stretch without points, no p/N crossing) is left out, and
+    # said in a note where it matters (the paper states' "found" entries)
+    return [q for q in out if math.isfinite(q["value"])]
 
 
 FITS = {

@@ -305,13 +305,10 @@ def transition_band(record: dict, figures: list[str]) -> list[str]:
         ]
     placed = []
     for q in record["quantities"]:
-        if q["key"].startswith("band.paper.") and q["key"].endswith(".crossing_B"):
-            found_key = q["key"].replace(".crossing_B", ".found")
-            where = f"B = {q['value']:.4g}" if math.isfinite(q["value"]) else "nowhere"
-            placed.append(
-                f"{q['label'].split('(paper: ')[1].rstrip(')')}: our rotation number is p/N at {where}"
-                f" ({q.get('note') or ''}); period N found at {_note(record, found_key)}"
-            )
+        if q["key"].startswith("band.paper.") and q["key"].endswith(".found"):
+            paper_state = q["label"].split("(paper: ")[1].rstrip(")")
+            period = q["label"].split()[3]  # "points of period N anywhere ..."
+            placed.append(f"{paper_state}: period {period} found {q.get('note') or ''}")
     if placed:
         lines += ["", "**Where the paper's period-N states would sit.** " + "; ".join(placed) + "."]
     crossings = [
