@@ -7,7 +7,7 @@ results: results       # every output goes under here (config/paper.yaml: result
 
 figures: [lincomp, lmcompA, periodiag, FreqMu1A0.3, periodorbit, periodiagA, resonancemu, resonanceA,
           SwimBvsMut, SwimMode, mutscaling, boundarylayer, SwimBvsA, SwimModeA,
-          pinnedscaling, pitchmap, pinnedresonance]
+          pinnedscaling, pitchmap, pinnedresonance, bandstaircase]
 
 dask:
   scheduler: threads     # threads: points on threads of the sweep job; null: local cluster of processes per
@@ -154,3 +154,16 @@ profiles:
           B: {num: 30}
         periods: 80
         window: 20
+      # beyond the paper (issue 13): the band classified along B
+      band_staircase:
+        grid:
+          B: {num: 17}                             # Delta B = 0.02: the shape of the band, no 1e-3 windows
+        periods: 100
+        window: 40
+        dynamics: {floquet: true, lyapunov_periods: 30}  # 52 core-s of points (33 points, 40: 137)
+      band_staircase_fine:
+        grid:
+          B: {num: 7}                              # Delta B = 0.005 over 0.355-0.385
+        periods: 100
+        window: 40
+        dynamics: {floquet: true, lyapunov_periods: 40}

@@ -10,6 +10,7 @@ from matplotlib.figure import Figure
 from foilsweep import figures
 from foilsweep.figures import derived
 from foilsweep.figures._common import PERIODIAG_STATES, PERIODIAGA_STATES, state_label, state_style
+from synthetic import band_cube
 
 # A cycle of states covering every marker of both captions, a fallback period and non-periodic.
 STATES = [
@@ -171,6 +172,7 @@ def cubes_for(label: str) -> dict:
         "pinnedresonance": lambda: dict(
             cube=c([0.01, 0.1], np.geomspace(0.002, 3.0, 20), 0.1, failed=[(1, 3, 0)])
         ),
+        "bandstaircase": lambda: dict(cube=band_cube(), fine_cube=band_cube().sel(B=slice(0.36, 0.40))),
     }[label]()
 
 
@@ -205,6 +207,7 @@ PANELS = {
     "pinnedscaling": 9,  # settled (a-c), short (d-f), the pinned layer (g-i)
     "pitchmap": 6,  # -u, P, -u / P for each of two mu_t
     "pinnedresonance": 1,
+    "bandstaircase": 3,  # lambda_1, rotation number, class
 }
 
 
@@ -327,3 +330,41 @@ def test_old_names_of_the_moved_reductions_still_import():
         assert getattr(_common, name) is getattr(cubes, name), name
     for name in moved.__all__:
         assert getattr(derived, name) is getattr(moved, name), name
+
+
+def test_FreqMu1A03_overlays_the_band_classes_only_when_given_a_band_cube():
+    names = ("periodic ", "quasiperiodic ", "chaotic ", "unsettled ")
+
+    def rows(fig):
+        return [t.get_text() for t in panels(fig)[0].texts if t.get_text() in names]
+
+    assert rows(figures.FIGURES["FreqMu1A0.3"](**cubes_for("FreqMu1A0.3"))) == []
+    band = band_cube()
+    fig = figures.FIGURES["FreqMu1A0.3"](**cubes_for("FreqMu1A0.3"), band_cube=band)
+    assert rows(fig) == list(names)
+    # one marker per classified band point (the failed one is not classified), one row per class
+    ax = panels(fig)[0]
+    heights = (0.97, 0.93, 0.89, 0.85)
+    strip = {y: line for line in ax.get_lines() for y in heights if np.allclose(line.get_ydata(), y)}
+    assert sum(len(line.get_xdata()) for line in strip.values()) == band.sizes["B"] - 1
+    assert len(strip[0.89].get_xdata()) == 10  # chaotic: 0.35 ... 0.40 without the P5
+
+
+def test_bandstaircase_marks_the_windows_the_paper_states_and_the_crossings():
+    fig = figures.FIGURES["bandstaircase"](cube=band_cube())
+    lam, rot, cls = panels(fig)
+    texts = [t.get_text() for t in rot.texts]
+    assert {"1/5", "7/10", "5/7", "10/13"} <= set(texts)  # windows and the paper's P13 as 10/13
+    assert any("paper: asym P13" == t.get_text() for t in cls.texts)
+    assert any(
+        line.get_linestyle() == ":" and line.get_xdata()[0] == pytest.approx(0.4975) for line in cls.lines
+    )
+
+
+def test_bandstaircase_draws_a_fine_cube_only_when_given_one():
+    plain = figures.FIGURES["bandstaircase"](cube=band_cube())
+    fine = band_cube().sel(B=slice(0.36, 0.40))
+    both = figures.FIGURES["bandstaircase"](cube=band_cube(), fine_cube=fine)
+    assert "points at" not in plain.get_suptitle() and f"+ {fine.sizes['B']} points at" in both.get_suptitle()
+    small = [line for line in panels(both)[1].get_lines() if line.get_markersize() == 1.6]
+    assert sum(len(line.get_xdata()) for line in small) == fine.sizes["B"]

@@ -369,12 +369,10 @@ def test_a_profile_override_that_breaks_a_sweep_stops_the_workflow(tmp_path):
     assert "periodiag" in out and "window: must not exceed periods" in out
 
 
-def _report_module():
+def _script(name):
     import importlib.util
 
-    spec = importlib.util.spec_from_file_location(
-        "report_script", ROOT / "workflows" / "scripts" / "report.py"
-    )
+    spec = importlib.util.spec_from_file_location(name, ROOT / "workflows" / "scripts" / f"{name}.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -397,10 +395,48 @@ def _edge_record(ratio_B1: float, with_heave: dict[str, float]) -> dict:
 
 
 def test_beyond_the_paper_wording_follows_the_numbers():
-    report = _report_module()
+    report = _script("report")
     text = "\n".join(report.beyond_the_paper(_edge_record(2.5, {"0.01": 0.0, "0.03": 0.05, "0.1": 0.5}), []))
     assert "pinned foil is more efficient" in text and "2.50 x at B = 1" in text
     assert "at mu_t = 1e+03" in text and "below the pinned edge's 60" in text  # the largest mu_t, compared
     assert "holds up to A = 0.03 of the amplitudes swept" in text  # A keys with decimal points
     mixed = "\n".join(report.beyond_the_paper(_edge_record(0.5, {"0.01": 0.5}), []))
     assert "not uniformly more or less efficient" in mixed and "at none of the amplitudes swept" in mixed
+
+
+def test_band_fit_and_its_report_section_read_the_synthetic_band():
+    """fit band on tests/synthetic.py's hand-made band, and the report's verdict by its fixed rules."""
+    from synthetic import band_cube
+
+    fit, report = _script("fit"), _script("report")
+    quantities = fit.fit_band(band_cube(), {})
+    by_key = {q["key"]: q for q in quantities}
+    assert by_key["band.points"]["value"] == 64 and by_key["band.windows"]["value"] == 3
+    assert by_key["band.B400_500.fraction.quasiperiodic"]["value"] == pytest.approx(17 / 20)
+    assert by_key["band.window.5_7.B0.4500.width_max"]["value"] == pytest.approx(0.02)
+    # no p/5 crossing: said in the note, no NaN in the table (the report's numbers must all be finite)
+    assert (
+        "band.paper.B0.4.crossing_B" not in by_key
+        and "passes no p/N" in by_key["band.paper.B0.4.found"]["note"]
+    )
+    assert all(math.isfinite(q["value"]) for q in quantities)
+    json.dumps(quantities)  # what fit.py writes
+    text = "\n".join(report.transition_band({"fit": "band", "quantities": quantities}, ["bandstaircase"]))
+    # 17 quasi-periodic, 10 chaotic, 9 unsettled of 36: none a majority
+    assert "**a mixture of quasi-periodic, chaotic and unsettled points, none a majority**" in text
+    assert "5/7 (B 0.45-0.46" in text and "10/13" in text
+    assert report._band_verdict({"quasiperiodic": 0.6, "chaotic": 0.1, "unsettled": 0.3}, 2) == (
+        "quasi-periodic with locking windows"
+    )
+    assert report._band_verdict({"quasiperiodic": 0.1, "chaotic": 0.7, "unsettled": 0.2}, 2) == "chaotic"
+    assert report._band_verdict({"quasiperiodic": 0.1, "chaotic": 0.2, "unsettled": 0.7}, 0).startswith(
+        "not decided at this resolution"
+    )
+    fine = fit.FITS["band_fine"](band_cube(), {})
+    assert not [q for q in fine if q["key"].startswith("band.B")]  # no fixed sub-ranges on the fine grid
+    text = "\n".join(report.locking_stretch({"fit": "band_fine", "quantities": fine}))
+    assert "3 windows at q > 1" in text and "5/7 (B 0.45-0.46, 3 point(s), quasiperiodic" in text
+    assert "width 0.01 to 0.02" in text
+    assert report._band_verdict({"quasiperiodic": 0.05, "chaotic": 0.47, "unsettled": 0.48}, 3).startswith(
+        "chaotic and unsettled in comparable parts, not quasi-periodic: only 5 %"
+    )
