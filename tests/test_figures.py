@@ -332,6 +332,23 @@ def test_old_names_of_the_moved_reductions_still_import():
         assert getattr(derived, name) is getattr(moved, name), name
 
 
+def test_periodiag_draws_the_band_classes_at_the_band_mu_only_when_given_a_band_cube():
+    plain = figures.plot_periodiag(**cubes_for("periodiag"))
+    band = band_cube()
+    fig = figures.plot_periodiag(**cubes_for("periodiag"), band_cube=band)
+    # mu = 1 is in panel (b) (mu >= 1); only the non-periodic classes are added, at y = mu = 1 exactly
+    added = panels(fig)[1].get_lines()[len(panels(plain)[1].get_lines()) :]
+    assert added and all(np.allclose(line.get_ydata(), 1.0) for line in added)
+    classes = np.asarray(band["dynamics"].values)
+    flags = band["dynamics"].attrs
+    meanings = dict(zip(flags["flag_meanings"].split(), flags["flag_values"], strict=True))
+    expected = sum(int(np.sum(classes == meanings[n])) for n in ("quasiperiodic", "chaotic", "unsettled"))
+    assert sum(len(line.get_xdata()) for line in added) == expected
+    assert len(panels(fig)[0].get_lines()) == len(panels(plain)[0].get_lines())  # panel (a) untouched
+    lo, hi = panels(fig)[1].get_ylim()
+    assert lo < 1.0 < hi
+
+
 def test_FreqMu1A03_overlays_the_band_classes_only_when_given_a_band_cube():
     names = ("periodic ", "quasiperiodic ", "chaotic ", "unsettled ")
 

@@ -59,7 +59,7 @@ FIGURE_EXTENSIONS = ("pdf", "png")
 FIGURE_INPUTS: dict[str, dict[str, str | list[str]]] = {
     "lincomp": {"source": "lincomp"},
     "lmcompA": {"sources": "lmcompA"},
-    "periodiag": {"cube": "periodiag"},
+    "periodiag": {"cube": "periodiag", "band_cube": "band_staircase"},
     "FreqMu1A0.3": {"cube": "bifurcation_mu1", "band_cube": "band_staircase"},
     "periodorbit": {"cube": "periodorbit"},
     "periodiagA": {"cube": "periodiagA"},
@@ -101,7 +101,7 @@ SHARED_FIGURE_CODE = (
 FIGURE_CODE: dict[str, tuple[str, ...]] = {
     "lincomp": ("figures/linear_comparison.py",),
     "lmcompA": ("figures/linear_comparison.py",),
-    "periodiag": ("figures/fixed.py",),
+    "periodiag": ("figures/fixed.py", "figures/dynamics.py", "analysis/dynamics.py"),
     "FreqMu1A0.3": ("figures/fixed.py", "figures/dynamics.py", "analysis/dynamics.py"),
     "periodorbit": ("figures/fixed.py",),
     "periodiagA": ("figures/fixed.py",),

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 
 from foilsweep import linear
 from foilsweep.analysis import paper
@@ -124,9 +125,43 @@ def _plot_periodicity(label: str, cube: xr.Dataset, split: float) -> Figure:
 
 
 @styled
-def plot_periodiag(cube: xr.Dataset, split: float = 1.0) -> Figure:
-    """fig:periodiag: state after the run on the (B, mu) plane at fixed A; (a) mu < split, (b) mu >= split."""
-    return _plot_periodicity("periodiag", cube, split)
+def plot_periodiag(cube: xr.Dataset, split: float = 1.0, band_cube: xr.Dataset | None = None) -> Figure:
+    """fig:periodiag: state after the run on the (B, mu) plane at fixed A; (a) mu < split, (b) mu >= split.
+
+    With ``band_cube`` (a ``dynamics: {floquet: true}`` cube along B at one mu and the same A, e.g. the
+    band_staircase sweep), its non-periodic points are drawn at their own mu, small, by class (quasiperiodic,
+    chaotic, unsettled) in the panel that holds that mu: where this diagram can only say "non-periodic". The
+    diagram's grid has no row at the band's mu = 1 (its rows are 1/6 decade apart), so the strip sits between
+    rows, at its true mu, rather than on a neighbouring row's markers."""
+    fig = _plot_periodicity("periodiag", cube, split)
+    if band_cube is not None:
+        from foilsweep.analysis.dynamics import band_staircase
+
+        from .dynamics import CLASS_STYLE
+
+        band_cube = only(band_cube, keep=("B",))
+        band = band_staircase(band_cube)
+        mu = float(np.atleast_1d(band_cube["mu_t"].values)[0])
+        ax = panels_of(fig)[0 if mu < split else 1]
+        handles = []
+        for name in ("quasiperiodic", "chaotic", "unsettled"):
+            mask = band["dynamics"] == name
+            if not mask.any():
+                continue
+            style = dict(CLASS_STYLE[name], markersize=2.5, linestyle="none")
+            ax.plot(band["B"][mask], np.full(int(mask.sum()), mu), **style)
+            handles.append(Line2D([], [], label=f"band cube, mu = {fmt(mu)}: {name}", **style))
+        low, high = ax.get_ylim()
+        if not low < mu < high:  # the band's mu at the panel's edge (mu = split): keep it inside
+            ax.set_ylim(min(low, mu / 1.05), max(high, mu * 1.05))
+        if handles:
+            fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=6)
+    return fig
+
+
+def panels_of(fig: Figure) -> list:
+    """The figure's panel axes, in panel order (those whose title carries a "(a)" tag)."""
+    return [ax for ax in fig.axes if ax.get_title(loc="left").startswith("(")]
 
 
 @styled
