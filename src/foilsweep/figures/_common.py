@@ -251,3 +251,14 @@ def _plain_log_labels(axis) -> None:
         axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
     axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     axis.set_minor_formatter(NullFormatter())
+
+
+def linear_reference(ax, B, response, resonances, points: int = 600) -> None:
+    """The frictionless linear response ``response(B_values)`` dashed over the panel's B range, and the
+    linear resonances ``resonances`` inside it as faint verticals (fig:resonancemu, pinnedresonance)."""
+    B = np.asarray(B, dtype=float)
+    curve_B = np.geomspace(B.min(), B.max(), points)
+    ax.plot(curve_B, response(curve_B), "--", color="0.4", linewidth=0.8, label=r"linear, $\mu = 0$")
+    for b in resonances:
+        if B.min() <= b <= B.max():
+            ax.axvline(b, color="0.8", linewidth=0.6, zorder=0)

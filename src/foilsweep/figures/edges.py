@@ -23,6 +23,7 @@ from ._common import (
     LABELS,
     converged,
     fmt,
+    linear_reference,
     log_axes,
     new_figure,
     no_data,
@@ -240,18 +241,13 @@ def plot_pinnedresonance(cube: xr.Dataset) -> Figure:
                 color=f"C{k}",
                 markersize=3,
             )
-    curve_B = np.geomspace(B.min(), B.max(), 800)
-    ax.plot(
-        curve_B,
-        linear.forced_tip_amplitude(1.0, curve_B, "pinned"),
-        "--",
-        color="0.4",
-        linewidth=0.8,
-        label=r"linear, $\mu = 0$",
+    linear_reference(
+        ax,
+        B,
+        lambda b: linear.forced_tip_amplitude(1.0, b, "pinned"),
+        linear.pinned_resonant_B(6),
+        points=800,
     )
-    for b in linear.pinned_resonant_B(6):
-        if B.min() <= b <= B.max():
-            ax.axvline(b, color="0.8", linewidth=0.6, zorder=0)
     log_axes(ax, x=True, y=True)
     ax.set_xlabel(LABELS["B"])
     ax.set_ylabel(r"$A_v / A$")

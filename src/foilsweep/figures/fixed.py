@@ -22,6 +22,7 @@ from ._common import (
     converged,
     draw_shapes,
     fmt,
+    linear_reference,
     log_axes,
     new_figure,
     no_data,
@@ -373,18 +374,7 @@ def plot_resonancemu(cube: xr.Dataset, modes_cube: xr.Dataset) -> Figure:
     _amplitude_curves(ax, cube, "mu_t")
     A = float(cube["A"].values)
     B = values(cube, "B")
-    curve_B = np.geomspace(B.min(), B.max(), 600)
-    ax.plot(
-        curve_B,
-        linear.amplitude_curve(A, curve_B),
-        "--",
-        color="0.4",
-        linewidth=0.8,
-        label=r"linear, $\mu = 0$",
-    )
-    for b in linear.resonant_B(6):
-        if B.min() <= b <= B.max():
-            ax.axvline(b, color="0.8", linewidth=0.6, zorder=0)
+    linear_reference(ax, B, lambda b: linear.amplitude_curve(A, b), linear.resonant_B(6))
     log_axes(ax, x=True, y=True)
     ax.set_xlabel(LABELS["B"])
     ax.set_ylabel(LABELS["amplitude"])
