@@ -249,12 +249,20 @@ def test_status_is_written_after_the_data_so_it_commits_the_point(tmp_path, monk
     out = run(CONFIG, tmp_path / "c.zarr")
     order = []
     original = zarr.Array.__setitem__
+    original_async = zarr.AsyncArray.setitem
 
     def recording(self, selection, value):
         order.append(self.basename)
         return original(self, selection, value)
 
+    async def recording_async(self, selection, value, *args, **kwargs):
+        # the data goes in as one batch of asynchronous writes: recorded once each write has landed
+        result = await original_async(self, selection, value, *args, **kwargs)
+        order.append(self.basename)
+        return result
+
     monkeypatch.setattr(zarr.Array, "__setitem__", recording)
+    monkeypatch.setattr(zarr.AsyncArray, "setitem", recording_async)
     from foilsweep.sweep import expand_grid, normalize_config
     from foilsweep.sweep.cube import CubeWriter
 

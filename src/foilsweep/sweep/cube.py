@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import asyncio
 import datetime as _dt
 import json
 import os
@@ -14,6 +15,7 @@ import dask.array as da
 import numpy as np
 import xarray as xr
 import zarr
+from zarr.core.sync import sync as zarr_sync
 
 from .. import parameters
 from ..metadata import REFERENCE, VERSION
@@ -428,9 +430,14 @@ class CubeWriter:
 
     Picklable and stateless between writes, so dask workers write their own points in parallel: chunks are
     1 along every swept dim, so two writers never touch the same chunk. A point is written in two steps:
-    its data with one ``to_zarr(region=...)``, then its status (xarray does not keep the dataset's
-    variable order when writing, so one call could store the status first). The status is the commit mark:
-    a point whose status is not pending is complete; a run killed mid-write only redoes that point.
+    its data, then its status. The status is the commit mark: a point whose status is not pending is
+    complete; a run killed mid-write only redoes that point.
+
+    The data goes straight through zarr, every variable's chunk in one batch of concurrent writes (zarr's
+    own asynchronous array API), not through ``xarray.Dataset.to_zarr(region=...)``: the values are the
+    ones xarray would store (each cast to the variable's dtype; no variable has an encoding that changes
+    them), and the chunk bytes are identical, at a fraction of the cost (``benchmarks/cube_write.py``).
+    The open arrays are cached per writer process and dropped when it is pickled.
     """
 
     def __init__(self, path: str | Path, config: dict, grid: Grid):
@@ -440,9 +447,26 @@ class CubeWriter:
         # Only what the store holds: a cube from an older version may lack a newer variable.
         self.specs = {k: v for k, v in cube_variables(config).items() if k in present}
         self.sizes = {d: len(v[0]) for d, v in extra_coords(config).items()}
+        self._arrays: dict | None = None
 
-    def point_dataset(self, values: dict) -> xr.Dataset:
-        """One point's data (not its status) as a Dataset of length-1 swept dims, without coordinates."""
+    def __getstate__(self) -> dict:
+        return {**self.__dict__, "_arrays": None}
+
+    def _open(self) -> dict:
+        if self._arrays is None:
+            group = zarr.open_group(str(self.path), mode="r+", use_consolidated=False)
+            # write_empty_chunks: a finished point has every chunk on disk (even all-NaN), so a missing
+            # chunk is damage that verify can name (cube.INTEGRITY)
+            self._arrays = {
+                name: group[name].with_config({"write_empty_chunks": True})
+                for name in self.specs
+                if name in group
+            }
+        return self._arrays
+
+    def point_arrays(self, values: dict) -> dict[str, np.ndarray]:
+        """One point's data (not its status): each variable's values cast to its dtype and shaped as its
+        chunk (length-1 swept dims); ValueError on a value of the wrong shape."""
         one = (1,) * len(self.dims)
         data = {}
         for name, spec in self.specs.items():
@@ -452,25 +476,26 @@ class CubeWriter:
             value = np.asarray(values[name], dtype=object if spec.dtype == "object" else spec.dtype)
             if value.shape != shape:
                 raise ValueError(f"point variable {name!r} has shape {value.shape}, the cube expects {shape}")
-            data[name] = (self.dims + spec.dims, value.reshape(one + shape))
-        return xr.Dataset(data)
+            if spec.dtype == "object":
+                value = value.astype(str)
+            data[name] = value.reshape(one + shape)
+        return data
 
     def write(self, index: tuple[int, ...], status: int, values: dict) -> None:
         """Write one point. ``values`` maps variable names to scalars or arrays of the spec's shape."""
-        region = {d: slice(i, i + 1) for d, i in zip(self.dims, index, strict=True)}
-        data = self.point_dataset(values)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", category=UserWarning)
-            warnings.simplefilter("ignore", category=RuntimeWarning)  # a cube without consolidated metadata
-            if data.data_vars:
-                # consolidated=None reads the array metadata from the consolidated template in one go (a
-                # third of the write's cost otherwise); a region write leaves that metadata as it is.
-                # write_empty_chunks: a finished point has every chunk on disk (even all-NaN), so a missing
-                # chunk is damage that verify can name (cube.INTEGRITY).
-                data.to_zarr(self.path, region=region, mode="r+", consolidated=None, write_empty_chunks=True)
-            # The commit mark: one byte into the point's own status chunk, straight through zarr (an xarray
-            # region write of it costs ten times more and says nothing more).
-            zarr.open_group(str(self.path), mode="r+")["status"][tuple(index)] = np.int8(status)
+        data = self.point_arrays(values)
+        arrays = self._open()
+        at = tuple(slice(i, i + 1) for i in index)
+
+        async def all_chunks():
+            await asyncio.gather(
+                *(arrays[name].async_array.setitem(at, value) for name, value in data.items())
+            )
+
+        if data:
+            zarr_sync(all_chunks())
+        # The commit mark, once the data is on disk: one byte into the point's own status chunk.
+        arrays["status"][tuple(index)] = np.int8(status)
 
     def write_record(self, record: dict) -> dict:
         """Write a point record (see ``points``); returns it without its values, failed if unstorable."""
