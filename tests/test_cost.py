@@ -101,4 +101,6 @@ def test_sweeps_with_dynamics_are_priced_with_the_measured_factor(expected_table
 def test_a_table_can_be_passed_instead_of_the_shipped_one(monkeypatch):
     monkeypatch.setattr(cost, "cost_table", lambda: {})
     config = {"base": "fixed", "periods": 10, "numerics": {"n": 64, "steps_per_period": 100}}
-    assert cost.estimate_points(config, [{"A": 0.1, "mu_t": 1.0}], EXPECTED)["expected"] == pytest.approx(9e-3)
+    assert cost.estimate_points(config, [{"A": 0.1, "mu_t": 1.0}], EXPECTED)["expected"] == pytest.approx(
+        9e-3
+    )
