@@ -457,10 +457,9 @@ class CubeWriter:
             group = zarr.open_group(str(self.path), mode="r+", use_consolidated=False)
             # write_empty_chunks: a finished point has every chunk on disk (even all-NaN), so a missing
             # chunk is damage that verify can name (cube.INTEGRITY)
+            # (specs holds only the arrays the store has: checked once, in __init__)
             self._arrays = {
-                name: group[name].with_config({"write_empty_chunks": True})
-                for name in self.specs
-                if name in group
+                name: group[name].with_config({"write_empty_chunks": True}) for name in self.specs
             }
         return self._arrays
 
