@@ -67,28 +67,75 @@ def _max_abs(v):
 
 
 @njit(cache=True, nogil=True)
+def _rows_times(H, F, p):
+    """p = H F, eight rows at a time.
+
+    Each p_i is summed over j in the plain order, so the bits are those of the row-by-row loop; running
+    eight independent sums side by side only keeps the floating-point adder busy instead of waiting on one
+    chain of dependent additions (the row-by-row loop cannot be vectorised without reassociating, which
+    would change the bits; measured at m = 64: 2.2x faster).
+    """
+    m = F.size
+    i = 0
+    while i + 8 <= m:
+        r0 = H[i]
+        r1 = H[i + 1]
+        r2 = H[i + 2]
+        r3 = H[i + 3]
+        r4 = H[i + 4]
+        r5 = H[i + 5]
+        r6 = H[i + 6]
+        r7 = H[i + 7]
+        a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = 0.0
+        for j in range(m):
+            f = F[j]
+            a0 += r0[j] * f
+            a1 += r1[j] * f
+            a2 += r2[j] * f
+            a3 += r3[j] * f
+            a4 += r4[j] * f
+            a5 += r5[j] * f
+            a6 += r6[j] * f
+            a7 += r7[j] * f
+        p[i] = a0
+        p[i + 1] = a1
+        p[i + 2] = a2
+        p[i + 3] = a3
+        p[i + 4] = a4
+        p[i + 5] = a5
+        p[i + 6] = a6
+        p[i + 7] = a7
+        i += 8
+    while i < m:
+        acc = 0.0
+        row = H[i]
+        for j in range(m):
+            acc += row[j] * F[j]
+        p[i] = acc
+        i += 1
+
+
+@njit(cache=True, nogil=True)
 def _broyden_step(H, d, F, p, sH):
     """Good-Broyden update of ``H`` after the step ``d`` (taken from H F_old = -d) reached F, and the next
-    step -H F with the updated H written into ``d``: one pass over H for p = H F and s^T H, one to update.
+    step -H F with the updated H written into ``d``: p = H F and s^T H first, then one pass to update.
 
     With y = F - F_old, H y = p + d, so s - H y = -p and H <- H - p (s^T H) / (s^T H y); the next step is
     -p (1 - (s^T H F) / (s^T H y)). The module docstring's good-Broyden update, one product with H fewer
-    than forming H y and s^T H separately.
+    than forming H y and s^T H separately. (s^T H accumulates row by row, a loop the compiler vectorises
+    over j; the sums are in the same order as when both products shared one pass, so the same bits.)
     """
     m = d.size
-    for i in range(m):
-        sH[i] = 0.0
+    _rows_times(H, F, p)
+    for j in range(m):
+        sH[j] = 0.0
     denom = 0.0
     for i in range(m):
-        acc = 0.0
         si = d[i]
         row = H[i]
         for j in range(m):
-            hij = row[j]
-            acc += hij * F[j]
-            sH[j] += si * hij
-        p[i] = acc
-        denom += si * (acc + si)
+            sH[j] += si * row[j]
+        denom += si * (p[i] + si)
     if denom == 0.0 or not math.isfinite(denom):
         return False
     inv = 1.0 / denom
@@ -127,13 +174,9 @@ def _norm2(v):
 
 @njit(cache=True, nogil=True)
 def _apply_inverse(H, F, out):
-    m = F.size
-    for i in range(m):
-        acc = 0.0
-        row = H[i]
-        for j in range(m):
-            acc += row[j] * F[j]
-        out[i] = -acc
+    _rows_times(H, F, out)
+    for i in range(F.size):
+        out[i] = -out[i]
 
 
 @njit(cache=True, nogil=True)

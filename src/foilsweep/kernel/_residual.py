@@ -150,21 +150,23 @@ def evaluate_from(z, free, prm, rhs, wk, F, j0):
     k_next = 0.0
     wk[G, n] = 0.0
     wk[KNEW, n] = 0.0
-    # intervals j0 - 1.. touch a node that changed; the others keep their means
+    # intervals j0 - 1.. touch a node that changed; the others keep their means. The means are independent
+    # of one another, so they are done in a pass of their own: their long chains (a square root, divisions,
+    # a logarithm) then overlap instead of waiting on the sweep's recurrences (the same operations, so the
+    # same bits)
     jlo = j0 - 1 if j0 > 0 else 0
+    for j in range(jlo, n):
+        ms = 0.0
+        mn = 0.0
+        if friction:
+            ms, mn = unit_velocity_mean(
+                wk[US, j], wk[UN, j], wk[UM, j], wk[US, j + 1], wk[UN, j + 1], wk[UM, j + 1], eps2
+            )
+        wk[MS, j] = ms
+        wk[MN, j] = mn
     for j in range(n - 1, -1, -1):
-        if j >= jlo:
-            ms = 0.0
-            mn = 0.0
-            if friction:
-                ms, mn = unit_velocity_mean(
-                    wk[US, j], wk[UN, j], wk[UM, j], wk[US, j + 1], wk[UN, j + 1], wk[UM, j + 1], eps2
-                )
-            wk[MS, j] = ms
-            wk[MN, j] = mn
-        else:
-            ms = wk[MS, j]
-            mn = wk[MN, j]
+        ms = wk[MS, j]
+        mn = wk[MN, j]
         ssum += 0.5 * h * (wk[AT, j] + wk[AT, j + 1]) + muf * h * ms
         t = -0.5 * B * kap[j] * kap[j] - ssum
         wk[TENSION, j] = t
