@@ -237,6 +237,27 @@ def test_fused_broyden_step_is_the_good_broyden_update():
     np.testing.assert_allclose(step, -H_ref @ F, rtol=1e-11, atol=1e-12)
 
 
+@pytest.mark.parametrize("m", [1, 7, 8, 9, 17, 64])
+def test_blocked_products_sum_each_row_in_the_plain_order(m):
+    # H F is summed eight rows at a time so that the sums overlap: each entry must still be the plain
+    # left-to-right sum, bit for bit (what makes the blocked kernel's results identical to the row loop's)
+    from foilsweep.kernel._broyden import _apply_inverse, _rows_times
+
+    H = RNG.normal(size=(m, m))
+    F = RNG.normal(size=m) * 10.0 ** RNG.integers(-8, 8, size=m)  # magnitudes apart: order shows in the bits
+    plain = np.empty(m)
+    for i in range(m):
+        acc = 0.0
+        for j in range(m):
+            acc += float(H[i, j]) * float(F[j])
+        plain[i] = acc
+    p = np.empty(m)
+    _rows_times(H, F, p)
+    assert p.tobytes() == plain.tobytes()
+    _apply_inverse(H, F, p)
+    assert p.tobytes() == (-plain).tobytes()
+
+
 def _stiff_step():
     """One step of the friction-dominated fixed-base case (mu = 100) between the heave extremes (the
     state after 0.6 periods) and what the kernel's time loop would pass its solve."""
