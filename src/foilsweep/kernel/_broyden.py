@@ -5,9 +5,11 @@ forward-difference Jacobian; between refreshes every iteration applies the rank-
 
     H <- H + (s - H y) (s^T H) / (s^T H y),     s = step, y = change of residual,
 
-whose two products H y and s^T H are formed in one pass over H (in the main iteration H y = H F + s, since
-the step was s = -H F_old, so that pass also yields the next step). Convergence is tested on the size of the
-quasi-Newton step (in curvature units), never on the raw residual, which scales like 1/(B dt^2).
+whose two products need only H F and s^T H (in the main iteration H y = H F + s, since the step was
+s = -H F_old, and H F also yields the next step): two passes over H, then one to update it. H F is summed
+eight rows at a time (``_rows_times``), each row in the plain order, so the bits are those of a row-by-row
+loop. Convergence is tested on the size of the quasi-Newton step (in curvature units), never on the raw
+residual, which scales like 1/(B dt^2).
 """
 
 import math
