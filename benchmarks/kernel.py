@@ -7,7 +7,9 @@ Run:  .venv/bin/python benchmarks/kernel.py [--periods P] [--repeats R]
       .venv/bin/python benchmarks/kernel.py --edges [--periods P] [--repeats R]
 The default prints the friction table of issue 8 (smooth, free-base and friction-dominated cases at n = 64,
 400 steps a period, every step saved): median time per step over ``--repeats`` runs interleaved case by
-case in this one process, residual evaluations per step and the steps needing more than 20 of them.
+case in this one process, residual evaluations per step and the steps needing more than 20 of them (a
+refresh of the inverse Jacobian is no residual evaluation since the structured Jacobian; with the
+finite-difference one it was m = 64, so an older checkout's counts include them).
 ``--compare SRC`` prints the table for this checkout and for the package under SRC, side by side under the
 same load (fresh processes alternating version by version), with the speed-up per row.
 ``--scaling`` prints the n = 32, 64, 128 table against scipy and the compile time and memory.

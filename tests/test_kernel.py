@@ -303,3 +303,88 @@ def test_a_stale_inverse_jacobian_is_refreshed_and_the_fields_are_the_accepted_o
     # both within the solve's tolerance of each other: a fraction 1e-3 of the predictor's distance
     z_carried = results["carried"][0]
     assert np.abs(z_stale - z_carried).max() < 1e-2 * np.abs(z_carried - zpred).max()
+
+
+def _random_step_state(free, edge, n=16, seed=0):
+    """A residual's inputs at a random curvature and random O(1) node velocities and accelerations
+    (the Jacobian is a property of ``evaluate`` whatever state it is asked at)."""
+    rng = np.random.default_rng(seed)
+    m = n + free
+    prm = np.zeros(r.N_PRM)
+    prm[[r.P_B, r.P_H, r.P_CV, r.P_CA, r.P_YLE, r.P_X0]] = 0.7, 1.0 / n, 300.0, 1.35e5, 0.05, 0.1
+    prm[r.P_THLE] = 0.3 if edge == "pitched" else 0.0
+    prm[r.P_PINNED] = 1.0 if edge == "pinned" else 0.0
+    z = 0.5 * rng.normal(size=m)
+    if edge == "pinned":
+        z[0] = 0.3  # theta(0)
+    wk = np.zeros((r.N_ROWS, n + 1))
+    r.shape(z, free, prm, wk)
+    rhs = np.empty((4, n + 1))
+    for row, (coef, pos) in enumerate(((r.P_CV, r.X), (r.P_CV, r.Y), (r.P_CA, r.X), (r.P_CA, r.Y))):
+        rhs[row] = -prm[coef] * wk[pos] + rng.normal(size=n + 1)
+    return z, prm, rhs
+
+
+def _central_jacobian(z, free, prm, rhs, rel_step):
+    m = z.size
+    wk = np.zeros((r.N_ROWS, (m - free) + 1))
+    J, Fp, Fm = np.empty((m, m)), np.empty(m), np.empty(m)
+    for j in range(m):
+        step = rel_step * max(1.0, abs(z[j]))
+        zp, zm = z.copy(), z.copy()
+        zp[j] += step
+        zm[j] -= step
+        evaluate(zp, free, prm, rhs, wk, Fp)
+        evaluate(zm, free, prm, rhs, wk, Fm)
+        J[:, j] = (Fp - Fm) / (2 * step)
+    return J
+
+
+@pytest.mark.parametrize("free", [False, True])
+@pytest.mark.parametrize("edge", ["clamped", "pitched", "pinned"])
+@pytest.mark.parametrize("friction", [(0, 0, 0), (1.0, 0.3, 1e-3), (100.0, 30.0, 1e-3), (10.0, 3.0, 0.0)])
+def test_structured_jacobian_is_the_derivative_of_the_residual(free, edge, friction):
+    # against central differences of evaluate: without friction the residual is smooth and Richardson's
+    # extrapolation of two steps is accurate to about 1e-11; the friction means turn on the scale of the
+    # velocity's distance from zero, so there the reference is a small step (its own error about 1e-7)
+    from foilsweep.kernel._jacobian import jacobian
+
+    z, prm, rhs = _random_step_state(free, edge)
+    mu_t, mu_f, eps = friction
+    prm[[r.P_MUT, r.P_MUF, r.P_EPS2]] = mu_t, mu_f, eps**2
+    m = z.size
+    wk, F = np.zeros((r.N_ROWS, (m - free) + 1)), np.empty(m)
+    evaluate(z, free, prm, rhs, wk, F)
+    fields = wk.copy()
+    J = np.empty((m, m))
+    jacobian(z, free, prm, wk, J)
+    np.testing.assert_array_equal(wk, fields)  # the fields are left as they were
+    if mu_t == 0.0:
+        coarse, fine = (_central_jacobian(z, free, prm, rhs, s) for s in (1e-4, 5e-5))
+        reference, tol = (4 * fine - coarse) / 3, 1e-9
+    else:
+        reference, tol = _central_jacobian(z, free, prm, rhs, 1e-7), 1e-6
+    error = np.abs(J - reference).max()
+    assert error < tol * np.abs(reference).max()
+    # the check sees the friction terms: leaving them out is a hundred times the error
+    if mu_t != 0.0:
+        prm[[r.P_MUT, r.P_MUF]] = 0.0
+        J0 = np.empty((m, m))
+        jacobian(z, free, prm, wk, J0)
+        assert np.abs(J - J0).max() > 100 * error
+
+
+def test_structured_inverse_jacobian_agrees_with_the_finite_difference_one_on_a_stiff_step():
+    from foilsweep.kernel._broyden import fd_inverse_jacobian
+    from foilsweep.kernel._jacobian import inverse_jacobian
+
+    zpred, prm, rhs, _ = _stiff_step()
+    m = zpred.size
+    wk, F, work = np.zeros((r.N_ROWS, m + 1)), np.empty(m), np.empty(m)
+    H_fd, H = np.empty((m, m)), np.empty((m, m))
+    evaluate(zpred, False, prm, rhs, wk, F)
+    assert fd_inverse_jacobian(zpred, False, prm, rhs, wk, F, H_fd, work) == m  # m evaluations
+    evaluate(zpred, False, prm, rhs, wk, F)
+    assert inverse_jacobian(zpred, False, prm, rhs, wk, F, H, work) == 0  # none
+    # forward differences at a step 1e-7 are good to about 1e-6 of the inverse's scale
+    assert np.abs(H - H_fd).max() < 1e-4 * np.abs(H).max()

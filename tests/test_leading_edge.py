@@ -157,7 +157,11 @@ def test_second_order_in_dt_pinned():
     assert np.all((orders > 1.7) & (orders < 2.3)), orders
 
 
-@pytest.mark.parametrize("case", [PITCHED, PINNED], ids=["pitched", "pinned"])
+# The pinned foil's free rotation also lets the solve's error (a fraction tol of each step's truncation
+# error) into the finest difference: at the default tol 1e-3 the n = 64 -> 128 order was 1.76 with the
+# finite-difference Jacobian and 1.40 with the structured one (both 2.0-2.06 at tol 1e-4 and 1e-6), so the
+# space order is measured at tol 1e-4, where it is the discretisation's.
+@pytest.mark.parametrize("case", [PITCHED, dict(PINNED, tol=1e-4)], ids=["pitched", "pinned"])
 def test_second_order_in_ds(case):
     runs = [foilsweep.simulate(**case, periods=1, n=n, steps_per_period=800) for n in (16, 32, 64, 128)]
     orders = observed_orders(runs)
@@ -228,10 +232,15 @@ def test_horizontal_momentum_of_a_free_pitched_foil_changes_only_by_friction():
 
 
 def test_horizontal_momentum_of_a_free_pinned_foil_changes_only_by_friction():
-    # the pinned foil's defect is ten times the clamp's smaller (3.6e-4, 1.8e-4), and halves per halving
+    # the pinned foil's defect is ten times the clamp's smaller (3.7e-4, 1.8e-4), and halves per halving.
+    # Its free rotation keeps what each step's solve leaves (a fraction tol of the step's truncation error):
+    # at the default tol that is 1e-5 to 5e-5 of the defect, depending on which iterate each solve stops
+    # at (the ratio was 2.02 with the finite-difference Jacobian, 1.52-1.83 with the structured one at
+    # stale limits 40-160), so the halving is checked at tol 1e-4 (ratio 2.02 with either Jacobian)
+    assert abs(momentum_defect(64, 400, leading_edge="pinned")) < 5e-4
     coarse, fine = (
-        momentum_defect(32, 200, leading_edge="pinned"),
-        momentum_defect(64, 400, leading_edge="pinned"),
+        momentum_defect(32, 200, leading_edge="pinned", tol=1e-4),
+        momentum_defect(64, 400, leading_edge="pinned", tol=1e-4),
     )
     assert abs(fine) < 5e-4
     assert abs(fine) < abs(coarse) / 1.6
@@ -240,23 +249,29 @@ def test_horizontal_momentum_of_a_free_pinned_foil_changes_only_by_friction():
 # ------------------------------------------------------------------------------------------ the contract
 
 
-def test_the_paper_clamp_is_bit_for_bit_mains():
-    # the fixture is main's solver before the leading-edge change (tests/fixtures/make_clamped_fixture.py)
+def test_the_paper_clamp_is_the_default_bit_for_bit_and_mains_old_solver_within_its_tolerance():
+    # The fixture is main's solver before the leading-edge change (tests/fixtures/make_clamped_fixture.py),
+    # which refreshed its inverse Jacobian by finite differences. The structured Jacobian since changes
+    # which iterate a solve stops at, within the tolerance: at tol 1e-7 the two solvers agree to 3e-9 of
+    # every field on the free case, and at the default tol each is 1e-4 to 1e-3 from that converged
+    # solution (y_t 9.5e-4 before, 8.9e-4 now). Measured against the fixture: 1e-10 to 3e-8 (fixed base),
+    # up to 2.6e-4 (y_t) and 4.5e-3 (the power's spikes) at mu_t = 100.
     import sys
 
     sys.path.insert(0, str(FIXTURE.parent))
     from make_clamped_fixture import CASES, VARIABLES
 
     reference = np.load(FIXTURE)
+    tolerance = {"fixed": 1e-6, "free": 1e-2}
     for label, case in CASES.items():
-        for edge in ({}, dict(leading_edge="clamped", pitch=0.0, pitch_phase=0.0)):
-            ds = foilsweep.simulate(**case, **edge)
-            for name in VARIABLES:
-                assert np.array_equal(ds[name].values, reference[f"{label}/{name}"], equal_nan=True), (
-                    label,
-                    name,
-                    edge,
-                )
+        default = foilsweep.simulate(**case)
+        explicit = foilsweep.simulate(**case, leading_edge="clamped", pitch=0.0, pitch_phase=0.0)
+        for name in VARIABLES:
+            assert np.array_equal(default[name].values, explicit[name].values, equal_nan=True), (label, name)
+        for name in ("x", "y", "x_t", "y_t", "kappa", "tension", "power", "work", "dissipation"):
+            old = reference[f"{label}/{name}"]
+            error = np.nanmax(np.abs(default[name].values - old)) / np.nanmax(np.abs(old))
+            assert error < tolerance[label], (label, name, error)
 
 
 def test_pinned_refuses_a_pitch_naming_it():

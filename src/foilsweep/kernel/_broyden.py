@@ -1,7 +1,9 @@
 """Quasi-Newton solve of one step: good-Broyden updates of an inverse Jacobian carried from step to step.
 
-The inverse-Jacobian approximation H is initialised (and, when convergence stalls, refreshed) from a
-forward-difference Jacobian; between refreshes every iteration applies the rank-one "good" Broyden update
+The inverse-Jacobian approximation H is initialised (and, when convergence stalls, refreshed) from the
+structured Jacobian (``_jacobian``: the chain rule through the residual's recurrences, no residual
+evaluations; ``fd_inverse_jacobian``, a forward-difference one, is kept as its reference); between
+refreshes every iteration applies the rank-one "good" Broyden update
 
     H <- H + (s - H y) (s^T H) / (s^T H y),     s = step, y = change of residual,
 
@@ -17,6 +19,7 @@ import math
 import numpy as np
 from numba import njit
 
+from ._jacobian import inverse_jacobian
 from ._residual import P_B, P_CA, evaluate, evaluate_from
 
 # return codes
@@ -183,7 +186,7 @@ def _apply_inverse(H, F, out):
 
 @njit(cache=True, nogil=True)
 def _newton_line_search(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, out):
-    """Fallback: damped Newton with a fresh finite-difference Jacobian each iteration.
+    """Fallback: damped Newton with a fresh (structured) Jacobian each iteration.
 
     Used only when the carried Broyden iteration stalls, typically where friction switches direction
     (part of the foil nearly at rest) and the residual is steep. The damping uses Deuflhard's natural
@@ -200,20 +203,16 @@ def _newton_line_search(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, out):
     dn = np.inf
     g0 = out[4]
     for it in range(maxit):
-        added = fd_inverse_jacobian(z, free, prm, rhs, wk, F, H, work)
-        if added < 0:
+        # wk holds the fields of z (the solve's last evaluation, then the line search's accepted one)
+        if inverse_jacobian(z, free, prm, rhs, wk, F, H, work) < 0:
             dn = np.inf
             break
-        nev += added
         out[5] += 1.0
         _apply_inverse(H, F, d)
         dn = _max_abs(d)
         if not math.isfinite(dn):
             break
         if _converged(dn, z, scratch[5], tol):
-            # wk must hold the fields of z: the FD loop left them at a perturbed point
-            g0 = evaluate(z, free, prm, rhs, wk, F)
-            nev += 1
             out[0] += it
             out[1] += nev
             out[2] = dn
@@ -251,7 +250,7 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
     ``out`` (6 entries) receives (iterations, residual evaluations, final step size, scaled residual,
     B kappa_s(0), fresh Jacobians computed).
     Broyden from the carried H first; when it stalls (see below) H is refreshed once from a
-    finite-difference Jacobian (at the iterate, or at the predictor if the iterate is no better) and
+    fresh Jacobian (at the iterate, or at the predictor if the iterate is no better) and
     Broyden goes on for up to ``BUDGET_AFTER_REFRESH * stall_after`` iterations; if that stalls too (or
     meets a non-finite step or a rejected update), Newton with fresh Jacobians and a line search takes
     over. Returns a code.
@@ -272,7 +271,7 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
     # A carried H goes stale where friction is stiff (at mu = 100 the Jacobian's leading singular value, on
     # the mode that rotates the whole foil, changes by 5-15 % a step, and much more as the foil comes to
     # rest): Broyden then stalls. Once per step, when it has not reduced its step tenfold after
-    # EARLY_STALL iterations (or after 2/3 of the budget), H is refreshed from a finite-difference
+    # EARLY_STALL iterations (or after 2/3 of the budget), H is refreshed from a fresh
     # Jacobian and Broyden starts again with a larger budget: at the current iterate, or at the predictor
     # if the iterate is no better (its step no smaller than the first). At the heave extremes, where part
     # of the foil comes to rest, the stalled iterate has often wandered off: from it even Newton needed 6-10
@@ -282,7 +281,6 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
     budget = stall_after if refreshed else refresh_at
     since = 0  # iterations since H was last (re)started
     dn0 = np.inf
-    wk_perturbed = False  # the FD loop leaves wk at a perturbed point
     _apply_inverse(H, F, d)
     while since < budget or not refreshed:
         dn = _max_abs(d)
@@ -300,11 +298,8 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
                     z[i] = zpred[i]
                 g0 = evaluate(z, free, prm, rhs, wk, F)
                 nev += 1
-            added = fd_inverse_jacobian(z, free, prm, rhs, wk, F, H, scratch[4])
-            wk_perturbed = True
-            if added < 0:
+            if inverse_jacobian(z, free, prm, rhs, wk, F, H, scratch[4]) < 0:
                 break
-            nev += added
             out[5] = 1.0
             since = 0
             budget = BUDGET_AFTER_REFRESH * stall_after
@@ -313,7 +308,6 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
         for i in range(m):
             z[i] += d[i]
         g0 = evaluate(z, free, prm, rhs, wk, F)
-        wk_perturbed = False
         nev += 1
         it += 1
         since += 1
@@ -325,9 +319,6 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
             break
         if not _broyden_step(H, d, F, p, sH):
             break
-    if wk_perturbed:
-        g0 = evaluate(z, free, prm, rhs, wk, F)
-        nev += 1
     out[0] = it
     out[1] = nev
     out[2] = dn

@@ -25,7 +25,8 @@ import math
 import numpy as np
 from numba import njit
 
-from ._broyden import OK, SINGULAR, fd_inverse_jacobian, solve
+from ._broyden import OK, SINGULAR, solve
+from ._jacobian import inverse_jacobian
 from ._residual import (
     COS,
     DISS,
@@ -67,10 +68,13 @@ A_WORK, A_DISS, A_PREV_POWER, A_PREV_DISS, A_HAVE_PREV, A_REG, A_SUB, A_STALE = 
 N_ACC = 8
 # A carried H slowly goes stale (it is only corrected along the steps taken): once the iterations it costs
 # beyond what a fresh Jacobian typically needs (about 2 a step) add up to STALE_LIMIT, the next step starts
-# from a fresh finite-difference Jacobian (which costs about as much as 30 iterations at n = 64). Measured
-# (n = 64, 400 steps a period): the free base at mu_t = 100 goes from 3.3 to 2.5 iterations a step; the
-# smooth case refreshes about once in 1600 steps.
-FRESH_ITERATIONS, STALE_LIMIT = 2.0, 160.0
+# from a fresh Jacobian (the structured one of ``_jacobian`` and its inverse, which cost about as much as
+# 20-25 iterations at n = 64; the finite-difference one cost about 45). Measured (n = 64, 400 steps a
+# period): the free base at mu_t = 100 goes from 3.3 to 2.5 iterations a step; the smooth case refreshes
+# about once in 1600 steps. With the structured Jacobian a limit of 80 instead of 160 takes the fixed base
+# at mu = 100 from 5.4 to 4.9 iterations a step and was the fastest of 20, 40, 80 and 160 there (three
+# alternating rounds; the smooth case is unchanged).
+FRESH_ITERATIONS, STALE_LIMIT = 2.0, 80.0
 # entries of the failure report
 F_CODE, F_STEP, F_T, F_STEPSIZE, F_RESIDUAL = range(5)
 
@@ -227,7 +231,8 @@ def _subdivided_step(k, dt, A, pitch, pitch_phase, eps, mu_t, mu_f, tol, maxit, 
                 z[i] = zs[0, i] + ratio * (zs[0, i] - zs[1, i])
             if first:
                 evaluate(z, free, prm, rhs, wk, F)
-                nev += 1 + max(0, fd_inverse_jacobian(z, free, prm, rhs, wk, F, H, scratch[4]))
+                inverse_jacobian(z, free, prm, rhs, wk, F, H, scratch[4])
+                nev += 1
             code = solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, info)
             iters += int(info[0])
             nev += int(info[1])
@@ -335,8 +340,8 @@ def run(
             evaluate(z, free, prm, rhs, wk, F)
             refresh = False
             acc[A_STALE] = 0.0
-            refreshed = 1 + m
-            if fd_inverse_jacobian(z, free, prm, rhs, wk, F, H, scratch[4]) < 0:
+            refreshed = 1
+            if inverse_jacobian(z, free, prm, rhs, wk, F, H, scratch[4]) < 0:
                 report[F_CODE] = SINGULAR
                 report[F_STEP] = k
                 report[F_T] = t

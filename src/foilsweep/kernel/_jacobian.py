@@ -1,0 +1,274 @@
+"""The step residual's Jacobian by the chain rule through its structure (a "structured" Jacobian).
+
+The residual (``_residual``) is a chain of cheap linear recurrences around one local nonlinearity: the
+shape integrated from the leading edge (theta, then x, y), node-local velocity and acceleration
+components, the friction means of each interval, and the backward sweep (T, G, kappa_new) from the free
+end. Differentiating each link by hand gives every column of dF/dz at once: the forward recurrences are
+carried for all columns side by side (one vector of tangents per node) and the backward sweep likewise,
+O(n m) multiply-adds and no trigonometric function, square root or logarithm beyond those the residual
+already computed. No residual evaluation is needed, and ``wk`` is left as it was.
+
+Only the friction means, a closed form with branches (``_friction.unit_velocity_mean``), are
+differentiated numerically, and locally: central differences in each of the four node velocity
+components of one interval, with a step 1e-5 of the distance from zero of the interval's velocity line
+(the scale on which the unit velocity turns), so the truncation error is about 1e-10 relative. The finite-
+difference Jacobian (``_broyden.fd_inverse_jacobian``, m residual evaluations) stays as the reference the
+tests check this one against (tests/test_kernel.py: central differences of ``evaluate`` agree to 1e-9
+without friction and 1e-6 with it, the reference's own error).
+
+Measured at n = 64 (fixed base, mu = 100, one state between the heave extremes; a noisy 2-core machine):
+the structured Jacobian takes 160-186 us (37 us of it the local differences), against 300-550 us for the
+m finite-difference columns; with the inverse (LAPACK, 150-350 us here) a refresh costs 445-470 us
+against 550-1000 us.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ._friction import unit_velocity_mean
+from ._residual import (
+    AN,
+    AT,
+    COS,
+    KAPPA,
+    P_B,
+    P_CA,
+    P_CV,
+    P_EPS2,
+    P_H,
+    P_MUF,
+    P_MUT,
+    P_PINNED,
+    SIN,
+    TENSION,
+    UM,
+    UN,
+    US,
+    G,
+)
+
+#: relative step of the local central differences (of the velocity line's distance from zero)
+MEAN_STEP = 1e-5
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _mean_at(a0, b0, a1, b1, eps2):
+    m0 = math.sqrt(a0 * a0 + b0 * b0 + eps2)
+    m1 = math.sqrt(a1 * a1 + b1 * b1 + eps2)
+    return unit_velocity_mean(a0, b0, m0, a1, b1, m1, eps2)
+
+
+@njit(cache=True, nogil=True)
+def mean_partials(a0, b0, a1, b1, eps2, floor, out):
+    """Derivatives of the interval's friction mean (ms, mn) with respect to (a0, b0, a1, b1) (the node
+    velocity components u_s, u_n at both ends) into ``out[0, :]`` (ms) and ``out[1, :]`` (mn).
+
+    Central differences with a step ``MEAN_STEP`` times the distance r from zero of the velocity line
+    over the interval (regularised: sqrt(r^2 + eps2)), bounded below by ``floor`` (a velocity scale of the
+    whole foil times 1e-6): the unit velocity turns on the scale r. An interval exactly at rest under the
+    exact law (r = 0, floor = 0) has no derivative; it gets zeros.
+    """
+    wx = a1 - a0
+    wy = b1 - b0
+    w2 = wx * wx + wy * wy
+    sig = 0.0
+    if w2 > 0.0:
+        sig = min(1.0, max(0.0, -(a0 * wx + b0 * wy) / w2))
+    cx = a0 + sig * wx
+    cy = b0 + sig * wy
+    r = max(math.sqrt(cx * cx + cy * cy + eps2), floor)
+    if not r > 0.0:
+        for k in range(4):
+            out[0, k] = 0.0
+            out[1, k] = 0.0
+        return
+    step = MEAN_STEP * r
+    inv = 0.5 / step
+    for k in range(4):
+        d0 = step if k == 0 else 0.0
+        d1 = step if k == 1 else 0.0
+        d2 = step if k == 2 else 0.0
+        d3 = step if k == 3 else 0.0
+        sp, np_ = _mean_at(a0 + d0, b0 + d1, a1 + d2, b1 + d3, eps2)
+        sm, nm = _mean_at(a0 - d0, b0 - d1, a1 - d2, b1 - d3, eps2)
+        out[0, k] = (sp - sm) * inv
+        out[1, k] = (np_ - nm) * inv
+
+
+@njit(cache=True, nogil=True)
+def jacobian(z, free, prm, wk, J):
+    """J = dF/dz at ``z``, whose fields ``wk`` holds (as ``evaluate`` left them); ``wk`` is not changed.
+
+    Columns: the curvature kappa_i (i < n; for a pinned edge column 0 is theta(0)) and, for a free base,
+    X0 (column n). Tangents are carried for every column at once: forward from the leading edge for
+    theta, x, y and the node components (u_s, u_n, a.s, a.n), then backward from the free end through
+    the sweep, in the residual's own recurrences (see ``_residual``'s docstring for them).
+    """
+    n = wk.shape[1] - 1
+    m = z.size
+    h = prm[P_H]
+    B = prm[P_B]
+    mut = prm[P_MUT]
+    muf = prm[P_MUF]
+    eps2 = prm[P_EPS2]
+    cv = prm[P_CV]
+    ca = prm[P_CA]
+    pinned = prm[P_PINNED] != 0.0
+    kap = wk[KAPPA]
+    # tangents of the node components, [node, column]
+    dus = np.empty((n + 1, m))
+    dun = np.empty((n + 1, m))
+    dat = np.empty((n + 1, m))
+    dan = np.empty((n + 1, m))
+    dth = np.zeros(m)
+    dx = np.zeros(m)
+    dy = np.zeros(m)
+    dc_prev = np.empty(m)
+    ds_prev = np.empty(m)
+    if free:
+        dx[n] = 1.0  # X0 moves every node by the same amount
+    if pinned:
+        dth[0] = 1.0  # z[0] is theta(0): it turns the whole foil
+    half = 0.5 * h
+    # node 0: only a pinned edge's theta(0) column and a free base's X0 column move it
+    c = wk[COS, 0]
+    s = wk[SIN, 0]
+    for i in range(m):
+        t = dth[i]
+        dc_prev[i] = -s * t
+        ds_prev[i] = c * t
+        along = dx[i] * c
+        across = -dx[i] * s
+        dus[0, i] = cv * along + wk[UN, 0] * t
+        dun[0, i] = cv * across - wk[US, 0] * t
+        dat[0, i] = ca * along + wk[AN, 0] * t
+        dan[0, i] = ca * across - wk[AT, 0] * t
+    for j in range(1, n + 1):
+        # theta_j = theta_{j-1} + h/2 (kappa_{j-1} + kappa_j): columns j - 1 and j gain h/2
+        if not (pinned and j == 1):
+            dth[j - 1] += half
+        if j < n:
+            dth[j] += half
+        c = wk[COS, j]
+        s = wk[SIN, j]
+        us = wk[US, j]
+        un = wk[UN, j]
+        at = wk[AT, j]
+        an = wk[AN, j]
+        rus = dus[j]
+        run = dun[j]
+        rat = dat[j]
+        ran = dan[j]
+        for i in range(m):
+            t = dth[i]
+            dcj = -s * t
+            dsj = c * t
+            xi = dx[i] + half * (dc_prev[i] + dcj)
+            yi = dy[i] + half * (ds_prev[i] + dsj)
+            dx[i] = xi
+            dy[i] = yi
+            dc_prev[i] = dcj
+            ds_prev[i] = dsj
+            along = xi * c + yi * s
+            across = -xi * s + yi * c
+            rus[i] = cv * along + un * t
+            run[i] = cv * across - us * t
+            rat[i] = ca * along + an * t
+            ran[i] = ca * across - at * t
+    # backward sweep, every column at once (the friction means' tangents from the local partials); the
+    # term of kappa_j's own column (i = j: T and q depend on kappa_j directly) is added after each pass
+    fmax = 0.0
+    for j in range(n + 1):
+        fmax = max(fmax, wk[UM, j])
+    floor = 1e-6 * fmax
+    part = np.zeros((2, 4))
+    dS = np.zeros(m)
+    dq_next = np.empty(m)
+    dg_next = np.zeros(m)
+    dk_next = np.zeros(m)
+    for i in range(m):
+        dq_next[i] = -dan[n, i]  # T(1) = kappa(1) = 0
+    friction = mut != 0.0 or muf != 0.0
+    hs = muf * h
+    hn = mut * h
+    hb = half / B
+    for j in range(n - 1, -1, -1):
+        if friction:
+            mean_partials(wk[US, j], wk[UN, j], wk[US, j + 1], wk[UN, j + 1], eps2, floor, part)
+        ps0, ps1, ps2, ps3 = hs * part[0, 0], hs * part[0, 1], hs * part[0, 2], hs * part[0, 3]
+        pn0, pn1, pn2, pn3 = hn * part[1, 0], hn * part[1, 1], hn * part[1, 2], hn * part[1, 3]
+        kj = kap[j]
+        us0 = dus[j]
+        un0 = dun[j]
+        us1 = dus[j + 1]
+        un1 = dun[j + 1]
+        at0 = dat[j]
+        at1 = dat[j + 1]
+        an0 = dan[j]
+        row = J[j]
+        curv = not (pinned and j == 0)  # column j is kappa_j
+        if curv:
+            q_own, g_own, k_own = dq_next[j], dg_next[j], dk_next[j]
+        for i in range(m):
+            dms = ps0 * us0[i] + ps1 * un0[i] + ps2 * us1[i] + ps3 * un1[i]
+            dmn = pn0 * us0[i] + pn1 * un0[i] + pn2 * us1[i] + pn3 * un1[i]
+            dS[i] += half * (at0[i] + at1[i]) + dms
+            dq = -an0[i] - dS[i] * kj
+            dg = dg_next[i] - half * (dq + dq_next[i]) + dmn
+            dk = dk_next[i] - hb * (dg + dg_next[i])
+            row[i] = dk
+            dq_next[i] = dq
+            dg_next[i] = dg
+            dk_next[i] = dk
+        if curv:
+            # column j again with d kappa_j = 1: dT gains -B kappa_j, dq gains dT kappa_j + T_j
+            i = j
+            dmn = pn0 * us0[i] + pn1 * un0[i] + pn2 * us1[i] + pn3 * un1[i]
+            dq = -an0[i] + (-B * kj - dS[i]) * kj + wk[TENSION, j]
+            dg = g_own - half * (dq + q_own) + dmn
+            dk = k_own - hb * (dg + g_own)
+            row[i] = dk - 1.0
+            dq_next[i] = dq
+            dg_next[i] = dg
+            dk_next[i] = dk
+    if free:
+        # F[n] = (T(0) cos theta(0) + G(0) sin theta(0)) / ca (T(0)/ca while theta(0) = 0), with
+        # dT(0) = -B kappa_0 d kappa_0 - dS(0)
+        c0 = wk[COS, 0]
+        s0 = wk[SIN, 0]
+        t0 = wk[TENSION, 0]
+        g0 = wk[G, 0]
+        k0 = kap[0]
+        for i in range(m):
+            dT0 = -dS[i]
+            th = 0.0
+            if i == 0:
+                if pinned:
+                    th = 1.0
+                else:
+                    dT0 -= B * k0
+            J[n, i] = (dT0 * c0 - t0 * s0 * th + dg_next[i] * s0 + g0 * c0 * th) / ca
+
+
+@njit(cache=True, nogil=True)
+def inverse_jacobian(z, free, prm, rhs, wk, F0, H, work):
+    """Refresh ``H`` with the inverse of the structured Jacobian at ``z`` (``wk`` the fields of z, which
+    stay). The signature and return of ``_broyden.fd_inverse_jacobian`` (``rhs``, ``F0`` and ``work`` are
+    not needed): the residual evaluations it added, here none, or -1 when J is singular (H is kept)."""
+    m = z.size
+    J = np.empty((m, m))
+    jacobian(z, free, prm, wk, J)
+    for i in range(m):
+        for j in range(m):
+            if not math.isfinite(J[i, j]):
+                return -1
+    try:
+        Hn = np.linalg.inv(J)
+    except Exception:  # singular: keep the old H; the caller's iteration then fails and says where
+        return -1
+    for i in range(m):
+        for j in range(m):
+            H[i, j] = Hn[i, j]
+    return 0
