@@ -388,3 +388,28 @@ def test_structured_inverse_jacobian_agrees_with_the_finite_difference_one_on_a_
     assert inverse_jacobian(zpred, False, prm, rhs, wk, F, H, work) == 0  # none
     # forward differences at a step 1e-7 are good to about 1e-6 of the inverse's scale
     assert np.abs(H - H_fd).max() < 1e-4 * np.abs(H).max()
+
+
+def test_gauss_jordan_inverse_against_lapack_and_on_singular_input():
+    from foilsweep.kernel._jacobian import invert_in_place
+
+    rng = np.random.default_rng(7)
+    for m in (1, 2, 5, 17, 65):
+        A = rng.normal(size=(m, m))
+        if m > 1:
+            A[0, 0] = 0.0  # needs a row interchange
+            A[:, [0, 1]] = A[:, [1, 0]] * [1e6, 1e-6]  # badly scaled columns
+        inverse = A.copy()
+        assert invert_in_place(inverse)
+        reference = np.linalg.inv(A)
+        assert np.abs(inverse - reference).max() < 1e-10 * np.abs(reference).max()
+        # a quasi-Newton step d = -H F solves J d = -F to the residual (J H - I) F: that one is at round-off
+        # (condition numbers here up to 1e13, from the columns scaled by 1e6 and 1e-6)
+        assert np.abs(A @ inverse - np.eye(m)).max() < 1e-13
+    singular = rng.normal(size=(6, 6))
+    singular[3] = 2 * singular[1]
+    singular[:, 2] = 0.0  # an exactly zero column: no pivot
+    assert not invert_in_place(singular.copy())
+    bad = rng.normal(size=(6, 6))
+    bad[2, 4] = np.nan
+    assert not invert_in_place(bad.copy())

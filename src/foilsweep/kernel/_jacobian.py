@@ -16,10 +16,11 @@ difference Jacobian (``_broyden.fd_inverse_jacobian``, m residual evaluations) s
 tests check this one against (tests/test_kernel.py: central differences of ``evaluate`` agree to 1e-9
 without friction and 1e-6 with it, the reference's own error).
 
-Measured at n = 64 (fixed base, mu = 100, one state between the heave extremes; a noisy 2-core machine):
-the structured Jacobian takes 160-186 us (37 us of it the local differences), against 300-550 us for the
-m finite-difference columns; with the inverse (LAPACK, 150-350 us here) a refresh costs 445-470 us
-against 550-1000 us.
+Measured at n = 64 (fixed base, mu = 100, one state between the heave extremes; a noisy 2-core machine,
+side by side in one process): the structured Jacobian takes 132-141 us (about 50 of them the local
+differences), against 300-550 us for the m finite-difference columns; with the inverse (``invert_in_place``,
+Gauss-Jordan, about 0.7x LAPACK's time) a refresh costs 190-300 us against 580-750 us for the
+finite-difference Jacobian and LAPACK's inverse.
 """
 
 import math
@@ -117,7 +118,9 @@ def jacobian(z, free, prm, wk, J):
     ca = prm[P_CA]
     pinned = prm[P_PINNED] != 0.0
     kap = wk[KAPPA]
-    # tangents of the node components, [node, column]
+    # tangents of the node components, [node, column]. Every pass below over the columns touches at most
+    # five arrays: with more, the compiler's runtime overlap checks exceed its limit and it keeps the loop
+    # scalar (measured: the fused loops took about twice as long)
     dus = np.empty((n + 1, m))
     dun = np.empty((n + 1, m))
     dat = np.empty((n + 1, m))
@@ -125,58 +128,48 @@ def jacobian(z, free, prm, wk, J):
     dth = np.zeros(m)
     dx = np.zeros(m)
     dy = np.zeros(m)
-    dc_prev = np.empty(m)
-    ds_prev = np.empty(m)
     if free:
         dx[n] = 1.0  # X0 moves every node by the same amount
     if pinned:
         dth[0] = 1.0  # z[0] is theta(0): it turns the whole foil
     half = 0.5 * h
-    # node 0: only a pinned edge's theta(0) column and a free base's X0 column move it
-    c = wk[COS, 0]
-    s = wk[SIN, 0]
-    for i in range(m):
-        t = dth[i]
-        dc_prev[i] = -s * t
-        ds_prev[i] = c * t
-        along = dx[i] * c
-        across = -dx[i] * s
-        dus[0, i] = cv * along + wk[UN, 0] * t
-        dun[0, i] = cv * across - wk[US, 0] * t
-        dat[0, i] = ca * along + wk[AN, 0] * t
-        dan[0, i] = ca * across - wk[AT, 0] * t
-    for j in range(1, n + 1):
-        # theta_j = theta_{j-1} + h/2 (kappa_{j-1} + kappa_j): columns j - 1 and j gain h/2
-        if not (pinned and j == 1):
-            dth[j - 1] += half
-        if j < n:
-            dth[j] += half
+    for j in range(n + 1):
         c = wk[COS, j]
         s = wk[SIN, j]
+        if j > 0:
+            # x_j = x_{j-1} + h/2 (cos theta_{j-1} + cos theta_j), theta_j = theta_{j-1} + h/2 (kappa_{j-1} +
+            # kappa_j): columns j - 1 and j gain h/2 in theta_j; the others keep theta_{j-1}'s tangent
+            cp = wk[COS, j - 1]
+            sp = wk[SIN, j - 1]
+            hs = half * (sp + s)
+            hc = half * (cp + c)
+            for i in range(m):
+                t = dth[i]
+                dx[i] -= hs * t
+                dy[i] += hc * t
+            for i in (j - 1, j):
+                if i < n and not (pinned and i == 0):
+                    dth[i] += half
+                    dx[i] -= half * s * half
+                    dy[i] += half * c * half
         us = wk[US, j]
         un = wk[UN, j]
-        at = wk[AT, j]
-        an = wk[AN, j]
         rus = dus[j]
         run = dun[j]
+        for i in range(m):
+            along = dx[i] * c + dy[i] * s
+            rus[i] = cv * along + un * dth[i]
+        for i in range(m):
+            across = -dx[i] * s + dy[i] * c
+            run[i] = cv * across - us * dth[i]
+        at = wk[AT, j]
+        an = wk[AN, j]
         rat = dat[j]
         ran = dan[j]
         for i in range(m):
-            t = dth[i]
-            dcj = -s * t
-            dsj = c * t
-            xi = dx[i] + half * (dc_prev[i] + dcj)
-            yi = dy[i] + half * (ds_prev[i] + dsj)
-            dx[i] = xi
-            dy[i] = yi
-            dc_prev[i] = dcj
-            ds_prev[i] = dsj
-            along = xi * c + yi * s
-            across = -xi * s + yi * c
-            rus[i] = cv * along + un * t
-            run[i] = cv * across - us * t
-            rat[i] = ca * along + an * t
-            ran[i] = ca * across - at * t
+            rat[i] = ca * (dx[i] * c + dy[i] * s) + an * dth[i]
+        for i in range(m):
+            ran[i] = ca * (-dx[i] * s + dy[i] * c) - at * dth[i]
     # backward sweep, every column at once (the friction means' tangents from the local partials); the
     # term of kappa_j's own column (i = j: T and q depend on kappa_j directly) is added after each pass
     fmax = 0.0
@@ -185,9 +178,11 @@ def jacobian(z, free, prm, wk, J):
     floor = 1e-6 * fmax
     part = np.zeros((2, 4))
     dS = np.zeros(m)
+    dq = np.empty(m)
     dq_next = np.empty(m)
+    dg = np.empty(m)
     dg_next = np.zeros(m)
-    dk_next = np.zeros(m)
+    dk = np.zeros(m)  # kappa_new's tangent at the node last done
     for i in range(m):
         dq_next[i] = -dan[n, i]  # T(1) = kappa(1) = 0
     friction = mut != 0.0 or muf != 0.0
@@ -209,30 +204,27 @@ def jacobian(z, free, prm, wk, J):
         an0 = dan[j]
         row = J[j]
         curv = not (pinned and j == 0)  # column j is kappa_j
-        if curv:
-            q_own, g_own, k_own = dq_next[j], dg_next[j], dk_next[j]
         for i in range(m):
-            dms = ps0 * us0[i] + ps1 * un0[i] + ps2 * us1[i] + ps3 * un1[i]
-            dmn = pn0 * us0[i] + pn1 * un0[i] + pn2 * us1[i] + pn3 * un1[i]
-            dS[i] += half * (at0[i] + at1[i]) + dms
-            dq = -an0[i] - dS[i] * kj
-            dg = dg_next[i] - half * (dq + dq_next[i]) + dmn
-            dk = dk_next[i] - hb * (dg + dg_next[i])
-            row[i] = dk
-            dq_next[i] = dq
-            dg_next[i] = dg
-            dk_next[i] = dk
+            dS[i] += ps0 * us0[i] + ps1 * un0[i] + ps2 * us1[i] + ps3 * un1[i]
+        for i in range(m):
+            dS[i] += half * (at0[i] + at1[i])
+        for i in range(m):
+            dq[i] = -an0[i] - dS[i] * kj
         if curv:
-            # column j again with d kappa_j = 1: dT gains -B kappa_j, dq gains dT kappa_j + T_j
-            i = j
-            dmn = pn0 * us0[i] + pn1 * un0[i] + pn2 * us1[i] + pn3 * un1[i]
-            dq = -an0[i] + (-B * kj - dS[i]) * kj + wk[TENSION, j]
-            dg = g_own - half * (dq + q_own) + dmn
-            dk = k_own - hb * (dg + g_own)
-            row[i] = dk - 1.0
-            dq_next[i] = dq
-            dg_next[i] = dg
-            dk_next[i] = dk
+            # kappa_j's own column: dT gains -B kappa_j, so dq gains -B kappa_j^2 + T_j
+            dq[j] += wk[TENSION, j] - B * kj * kj
+        for i in range(m):
+            dg[i] = pn0 * us0[i] + pn1 * un0[i] + pn2 * us1[i] + pn3 * un1[i]
+        for i in range(m):
+            dg[i] += dg_next[i] - half * (dq[i] + dq_next[i])
+        for i in range(m):
+            dk[i] -= hb * (dg[i] + dg_next[i])
+        for i in range(m):
+            row[i] = dk[i]
+        if curv:
+            row[j] -= 1.0
+        dq, dq_next = dq_next, dq
+        dg, dg_next = dg_next, dg
     if free:
         # F[n] = (T(0) cos theta(0) + G(0) sin theta(0)) / ca (T(0)/ca while theta(0) = 0), with
         # dT(0) = -B kappa_0 d kappa_0 - dS(0)
@@ -253,10 +245,63 @@ def jacobian(z, free, prm, wk, J):
 
 
 @njit(cache=True, nogil=True)
+def invert_in_place(A):
+    """A <- A^{-1} by Gauss-Jordan elimination with partial (row) pivoting; False (A then undefined) when
+    a pivot is zero or not finite.
+
+    m^3 multiply-adds in contiguous row updates, which the compiler vectorises; at m = 64 about 0.6-0.7x
+    the time of LAPACK's getrf + getri through ``np.linalg.inv`` (measured side by side, 160-190 us
+    against 250-290 us on a loaded 2-core machine), with the same accuracy (|A^{-1} A - I| about 1e-14 on
+    a random matrix) and no allocation of a result.
+    """
+    m = A.shape[0]
+    perm = np.empty(m, np.int64)
+    prow = np.empty(m)
+    for k in range(m):
+        p = k
+        big = abs(A[k, k])
+        for i in range(k + 1, m):
+            v = abs(A[i, k])
+            if v > big:
+                big = v
+                p = i
+        if not (big > 0.0 and math.isfinite(big)):
+            return False
+        perm[k] = p
+        if p != k:
+            for j in range(m):
+                t = A[k, j]
+                A[k, j] = A[p, j]
+                A[p, j] = t
+        piv = 1.0 / A[k, k]
+        A[k, k] = 1.0
+        for j in range(m):
+            prow[j] = A[k, j] * piv
+        # every row, the pivot row too (one loop without a branch): its update is overwritten just below
+        for i in range(m):
+            f = A[i, k]
+            A[i, k] = 0.0
+            for j in range(m):
+                A[i, j] -= f * prow[j]
+        for j in range(m):
+            A[k, j] = prow[j]
+    # the row interchanges, undone as column interchanges in reverse order
+    for k in range(m - 1, -1, -1):
+        p = perm[k]
+        if p != k:
+            for i in range(m):
+                t = A[i, k]
+                A[i, k] = A[i, p]
+                A[i, p] = t
+    return True
+
+
+@njit(cache=True, nogil=True)
 def inverse_jacobian(z, free, prm, rhs, wk, F0, H, work):
     """Refresh ``H`` with the inverse of the structured Jacobian at ``z`` (``wk`` the fields of z, which
     stay). The signature and return of ``_broyden.fd_inverse_jacobian`` (``rhs``, ``F0`` and ``work`` are
-    not needed): the residual evaluations it added, here none, or -1 when J is singular (H is kept)."""
+    not needed): the residual evaluations it added, here none, or -1 when J is singular or not finite
+    (H is then kept)."""
     m = z.size
     J = np.empty((m, m))
     jacobian(z, free, prm, wk, J)
@@ -264,11 +309,9 @@ def inverse_jacobian(z, free, prm, rhs, wk, F0, H, work):
         for j in range(m):
             if not math.isfinite(J[i, j]):
                 return -1
-    try:
-        Hn = np.linalg.inv(J)
-    except Exception:  # singular: keep the old H; the caller's iteration then fails and says where
+    if not invert_in_place(J):
         return -1
     for i in range(m):
         for j in range(m):
-            H[i, j] = Hn[i, j]
+            H[i, j] = J[i, j]
     return 0
