@@ -3,6 +3,11 @@ refactoring left results unchanged. ``wall_time`` and the history / commit attri
 differ run to run). Exit status 0 when identical, 1 otherwise, with every difference listed.
 
     python benchmarks/compare_cubes.py BEFORE.zarr AFTER.zarr
+
+A changed variable is listed with how much it changed: for floating-point data the largest difference
+relative to the variable's largest magnitude and the share of entries that differ (NaN in one cube only
+counts as differing); for integer and flag data (status, period, settled, ...) the number of entries that
+differ. That is the check when a change is meant to move results only within a tolerance.
 """
 
 import sys
@@ -14,6 +19,22 @@ SKIP_VARS = {"wall_time"}
 SKIP_ATTRS = {"history", "foilsweep_commit", "created", "wall_seconds"}
 
 
+def how_much(u, w) -> str:
+    if u.shape != w.shape:
+        return f" (shapes {u.shape} and {w.shape})"
+    if u.dtype.kind == "f":
+        nan_u, nan_w = np.isnan(u), np.isnan(w)
+        both = ~nan_u & ~nan_w
+        scale = np.abs(u[both]).max() if both.any() else 0.0
+        diff = np.abs(u[both] - w[both]).max() if both.any() else 0.0
+        differing = int((both & (u != w)).sum() + (nan_u != nan_w).sum())
+        rel = diff / scale if scale > 0 else diff
+        return f": max |difference| {rel:.1e} of the largest |value|, {differing} of {u.size} entries"
+    if u.dtype.kind in "iub":
+        return f": {int((u != w).sum())} of {u.size} entries"
+    return ""
+
+
 def main(a, b):
     x, y = xr.open_zarr(a), xr.open_zarr(b)
     bad = []
@@ -21,9 +42,9 @@ def main(a, b):
         bad.append(f"variables differ: {set(x.data_vars) ^ set(y.data_vars)}")
     for v in sorted(set(x.data_vars) & set(y.data_vars) - SKIP_VARS):
         u, w = x[v].values, y[v].values
-        same = np.array_equal(u, w, equal_nan=u.dtype.kind == "f")
+        same = u.shape == w.shape and np.array_equal(u, w, equal_nan=u.dtype.kind == "f")
         if not same:
-            bad.append(f"{v}: values differ")
+            bad.append(f"{v}: values differ{how_much(u, w)}")
         if x[v].attrs != y[v].attrs:
             bad.append(f"{v}: attrs differ")
     for k in sorted(set(x.attrs) | set(y.attrs)):

@@ -54,7 +54,7 @@ _FIELDS, _SCALARS_AND_INTS = 6, 16
 def trajectory_bytes(n: int, saved_steps: int, free: bool = True) -> int:
     """Bytes a trajectory of ``saved_steps`` saved steps at ``n`` intervals needs in memory: the saved
     arrays (allocated at once, and about as much again when reduced or copied) plus the solver's dense
-    m x m matrices (inverse Jacobian, finite-difference Jacobian, LAPACK work)."""
+    m x m matrices (the inverse Jacobian, the structured Jacobian and its four arrays of node tangents)."""
     m = n + 1 if free else n
     saved = saved_steps * (_FIELDS * (n + 1) + _SCALARS_AND_INTS) * 8
     return int(2 * saved + 6 * m * m * 8)
