@@ -170,8 +170,8 @@ def jacobian(z, free, prm, wk, J):
             rat[i] = ca * (dx[i] * c + dy[i] * s) + an * dth[i]
         for i in range(m):
             ran[i] = ca * (-dx[i] * s + dy[i] * c) - at * dth[i]
-    # backward sweep, every column at once (the friction means' tangents from the local partials); the
-    # term of kappa_j's own column (i = j: T and q depend on kappa_j directly) is added after each pass
+    # backward sweep, every column at once (the friction means' tangents from the local partials); kappa_j's
+    # own column (i = j: T and q depend on kappa_j directly) gets its extra terms in dq and in row j
     fmax = 0.0
     for j in range(n + 1):
         fmax = max(fmax, wk[UM, j])
@@ -186,14 +186,14 @@ def jacobian(z, free, prm, wk, J):
     for i in range(m):
         dq_next[i] = -dan[n, i]  # T(1) = kappa(1) = 0
     friction = mut != 0.0 or muf != 0.0
-    hs = muf * h
-    hn = mut * h
+    h_muf = muf * h
+    h_mut = mut * h
     hb = half / B
     for j in range(n - 1, -1, -1):
         if friction:
             mean_partials(wk[US, j], wk[UN, j], wk[US, j + 1], wk[UN, j + 1], eps2, floor, part)
-        ps0, ps1, ps2, ps3 = hs * part[0, 0], hs * part[0, 1], hs * part[0, 2], hs * part[0, 3]
-        pn0, pn1, pn2, pn3 = hn * part[1, 0], hn * part[1, 1], hn * part[1, 2], hn * part[1, 3]
+        ps0, ps1, ps2, ps3 = h_muf * part[0, 0], h_muf * part[0, 1], h_muf * part[0, 2], h_muf * part[0, 3]
+        pn0, pn1, pn2, pn3 = h_mut * part[1, 0], h_mut * part[1, 1], h_mut * part[1, 2], h_mut * part[1, 3]
         kj = kap[j]
         us0 = dus[j]
         un0 = dun[j]
