@@ -1,6 +1,6 @@
 """The cluster path run for real: a one-node SLURM on localhost (tests/slurm_local.py), a sweep with
 ``foilsweep sweep --slurm`` against the local run, the worker-job reports, and the snakemake SLURM profile on
-the ci config end to end.
+two figures of the ci config end to end.
 
 Marked ``slurm`` (``-m "not slurm"`` leaves them out). Skipped where SLURM cannot run here (not root, not
 installed, daemons that do not start), unless FOILSWEEP_REQUIRE_SLURM=1 (``.ci/run`` sets it once it has
@@ -172,9 +172,16 @@ def test_a_worker_job_slurm_refuses_is_reported_before_anything_is_submitted(slu
     assert slurm.jobs() == before
 
 
+# Two figures, so two cube rules go to SLURM side by side and every light rule (effective configs, figures,
+# fits, report, provenance) runs on the submitting node; the full ci profile locally is test_workflow's job.
+# On the full profile this test took 460-520 s of CI (26 SLURM jobs, each polled) for the same evidence.
+SLURM_FIGURES = ["lincomp", "periodorbit"]
+
+
 def test_ci_profile_through_the_slurm_profile_end_to_end(slurm, tmp_path):
-    """The snakemake SLURM profile on the ci config: the cube rules as SLURM jobs (status from squeue, no
-    accounting here, SLURM_CONF at a non-default path), the light rules local; every figure and the report."""
+    """The snakemake SLURM profile on the ci config, for a subset of the figures: the cube rules as SLURM
+    jobs (status from squeue, no accounting here, SLURM_CONF at a non-default path), the light rules local;
+    those figures, their fits, the report and the provenance (no cores: SLURM chose them)."""
     target = copy_workflow(tmp_path)
     env = slurm.env()
     env["PYTHONPATH"] = os.pathsep.join([str(ROOT / "src"), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
@@ -185,16 +192,19 @@ def test_ci_profile_through_the_slurm_profile_end_to_end(slurm, tmp_path):
         "workflows/profiles/slurm",
         "--configfile",
         "config/ci.yaml",
+        "--config",
+        f"figures=[{','.join(SLURM_FIGURES)}]",
         "--default-resources",  # the documented partition override (docs/workflow.md)
         "slurm_partition=debug",
-        timeout=900,
+        timeout=600,
         env=env,
     )
     elapsed = time.monotonic() - started
     out = result.stdout + result.stderr
     assert result.returncode == 0, out[-5000:]
-    check_ci_outputs(target, cores=None)
+    check_ci_outputs(target, cores=None, figures=SLURM_FIGURES)
     submitted = re.findall(r"Job \d+ has been submitted with SLURM jobid (\d+)", out)
-    assert len(submitted) == len(paths.all_sweeps()), out[-3000:]  # only the cube rule went to SLURM
-    print(f"ci profile through SLURM: {elapsed:.0f} s")
+    cubes = {c for label in SLURM_FIGURES for c in paths.figure_cubes(label)}
+    assert len(submitted) == len(cubes) == 2, out[-3000:]  # only the cube rule went to SLURM
+    print(f"ci profile ({len(SLURM_FIGURES)} figures) through SLURM: {elapsed:.0f} s")
     assert wait_until_no_jobs(slurm) == []

@@ -281,25 +281,35 @@ def test_ci_profile_end_to_end(tmp_path):
     check_ci_outputs(target, cores=2)
 
 
-def check_ci_outputs(target: Path, cores: int | None) -> None:
-    """Every figure, fit, the report and the provenance of a finished ci-profile run in ``target``."""
+def check_ci_outputs(target: Path, cores: int | None, figures: list[str] | None = None) -> None:
+    """Every figure, fit, the report and the provenance of a finished ci-profile run in ``target``; with
+    ``figures``, the run of that subset (``--config figures=[...]``): those figures, the fits their cubes
+    alone feed, provenance of exactly those cubes, and none of the other figures."""
+    labels = list(figures or paths.FIGURE_INPUTS)
+    cubes = {c for label in labels for c in paths.figure_cubes(label)}
+    fits = [f for f, inputs in paths.FIT_INPUTS.items() if figures is None or set(inputs.values()) <= cubes]
+    sweeps = cubes | {c for f in fits for c in paths.FIT_INPUTS[f].values()}
     for label in paths.FIGURE_INPUTS:
         for ext in paths.FIGURE_EXTENSIONS:
             path = target / paths.figure(label, ext)
-            assert path.exists() and path.stat().st_size > 1000, path
+            if label in labels:
+                assert path.exists() and path.stat().st_size > 1000, path
+            else:
+                assert not path.exists(), path
     for name in paths.FIT_INPUTS:
-        assert (target / paths.fit(name)).exists(), name
+        assert (target / paths.fit(name)).exists() == (name in fits), name
     report = (target / paths.REPORT).read_text()
     for label in paths.FIGURE_INPUTS:
-        assert f"figures/{label}.png" in report
+        assert (f"figures/{label}.png" in report) == (label in labels), label
+    if figures is not None:
+        assert f"This report covers {len(labels)} of {len(paths.FIGURE_INPUTS)} figures" in report
     numbers = fitted_numbers(report)
-    assert len(numbers) >= len(paths.FIT_INPUTS)
+    assert len(numbers) >= len(fits)
     assert all(math.isfinite(v) for v in numbers), numbers
     # provenance: every sweep, its config's hash, the cores, and the counts of the cube itself
-
     provenance = json.loads((target / paths.PROVENANCE).read_text())
     assert provenance["cores"] == cores and provenance["profile"] == "ci"
-    assert set(provenance["sweeps"]) == set(paths.all_sweeps())
+    assert set(provenance["sweeps"]) == (set(paths.all_sweeps()) if figures is None else sweeps)
     for sweep, record in provenance["sweeps"].items():
         config_bytes = (target / paths.sweep_config(sweep)).read_bytes()
         assert record["config_sha256"] == hashlib.sha256(config_bytes).hexdigest(), sweep
