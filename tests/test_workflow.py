@@ -276,7 +276,9 @@ def test_ci_profile_end_to_end(tmp_path):
     """The whole workflow on the tiny ci profile: every figure, every fit and the report (CI runs this;
     skip locally with -m 'not slow' or FOILSWEEP_SKIP_E2E=1)."""
     target = copy_workflow(tmp_path)
-    result = snakemake(target, "--cores", "2", "--configfile", "config/ci.yaml", timeout=480)
+    # a guard against a hang, not a speed test: 280 s alone in CI, 480+ s beside the other tests' worker on a
+    # loaded 2-core machine
+    result = snakemake(target, "--cores", "2", "--configfile", "config/ci.yaml", timeout=1500)
     assert result.returncode == 0, result.stderr[-5000:]
     check_ci_outputs(target, cores=2)
 
