@@ -1,6 +1,7 @@
 """Compare two cubes variable by variable and attribute by attribute, bit for bit: the check that a
-refactoring left results unchanged. ``wall_time`` and the history / commit attributes are left out (they
-differ run to run). Exit status 0 when identical, 1 otherwise, with every difference listed.
+refactoring left results unchanged. The point timings (``wall_time``, ``cpu_time``) and the history / commit
+attributes are left out (they differ run to run). Exit status 0 when identical, 1 otherwise, with every
+difference listed.
 
     python benchmarks/compare_cubes.py BEFORE.zarr AFTER.zarr
 
@@ -15,7 +16,9 @@ import sys
 import numpy as np
 import xarray as xr
 
-SKIP_VARS = {"wall_time"}
+from foilsweep.sweep.cube import TIMING
+
+SKIP_VARS = set(TIMING)
 SKIP_ATTRS = {"history", "foilsweep_commit", "created", "wall_seconds"}
 
 

@@ -1,6 +1,8 @@
 """Write the sweep cost table (src/foilsweep/sweep/cost_table.json) from finished cubes' measured point times.
 
-Per point: ``wall_time``, the periods it ran and the cap (``periods``). Binned by base, A and mu_t
+Per point: its cost in seconds (``cpu_time``, the CPU time of the thread that ran it, where the cube has it:
+honest on a busy machine; else ``wall_time``, which other processes inflate), the periods it ran and the cap
+(``periods``). Binned by base, A and mu_t
 (nearest bin), at n = 64 (other n scaled by the model's n factor), the table holds:
 
 - ``cells``: per (base, A, mu_t) the median over converged points of wall time / (periods_run *
@@ -41,10 +43,11 @@ class Cube:
     config: dict
     commit: str
     ok: np.ndarray  # converged
-    timed: np.ndarray  # has a positive, finite wall time (converged or failed)
+    clock: str  # the cube variable the times are from: cpu_time, or wall_time for older cubes
+    timed: np.ndarray  # has a positive, finite time (converged or failed)
     A: np.ndarray
     mu_t: np.ndarray
-    wall: np.ndarray  # seconds, as measured
+    wall: np.ndarray  # seconds, as measured (from ``clock``)
     per_run_step: np.ndarray  # at n = 64
     per_capped_step: np.ndarray  # at n = 64
 
@@ -61,12 +64,13 @@ def load(path: Path) -> Cube:
     cube = xr.open_zarr(path)
     config = json.loads(cube.attrs["config"])
     num = config["numerics"]
-    flat = cube[["status", "wall_time"] + (["periods_run"] if "periods_run" in cube else [])]
+    clock = "cpu_time" if "cpu_time" in cube else "wall_time"
+    flat = cube[["status", clock] + (["periods_run"] if "periods_run" in cube else [])]
     flat = flat.stack(point=list(cube["status"].dims)).load()
     ok = flat["status"].values == 1
     cap = float(config["periods"])
     run = flat["periods_run"].values if "periods_run" in flat else np.full(ok.shape, cap)
-    wall = flat["wall_time"].values.astype(float)
+    wall = flat[clock].values.astype(float)
     timed = np.isfinite(wall) & (wall > 0)
     scale = num["steps_per_period"] * _n_factor(num["n"])
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -75,6 +79,7 @@ def load(path: Path) -> Cube:
         name=path.name,
         config=config,
         commit=cube.attrs.get("foilsweep_commit", "unknown"),
+        clock=clock,
         ok=ok,
         timed=timed,
         A=np.broadcast_to(flat["A"].values, ok.shape).astype(float),
@@ -194,7 +199,11 @@ def main(argv=None) -> int:
                 print(f"{a:<9g}" + " ".join(f"{v * 1e6:7.1f}" if v is not None else "      -" for v in row))
     print(f"\nsettle fraction of the cap: {table['settle_fraction']}")
     print(f"dynamics factor: {table['dynamics_factor']}")
-    print("\ncube                     in sample   leave one out   measured (core-s)   ratio (leave one out)")
+    print(
+        "\ncube                     in sample   leave one out   measured (core-s)   ratio (leave one out)",
+        end="",
+    )
+    print("   from")
     sums = [0.0, 0.0, 0.0]
     for c in cubes:
         inside = predict(c, c.config, table)
@@ -202,7 +211,7 @@ def main(argv=None) -> int:
         outside = predict(c, c.config, build(rest)) if rest else float("nan")
         sums = [sums[0] + inside, sums[1] + outside, sums[2] + c.measured]
         ratio = outside / c.measured if c.measured else float("nan")
-        print(f"{c.name:24s} {inside:10.0f} {outside:15.0f} {c.measured:19.0f} {ratio:21.2f}")
+        print(f"{c.name:24s} {inside:10.0f} {outside:15.0f} {c.measured:19.0f} {ratio:21.2f}   {c.clock}")
     print(f"{'all':24s} {sums[0]:10.0f} {sums[1]:15.0f} {sums[2]:19.0f} {sums[1] / sums[2]:21.2f}")
     print(f"\nwrote {args.out}")
     return 0

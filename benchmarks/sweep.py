@@ -55,7 +55,7 @@ def time_writes(point_function, periods: int, directory: Path, points: int = 8) 
     write_template(directory / "writes.zarr", config, grid)
     writer = CubeWriter(directory / "writes.zarr", config, grid)
     values, _ = point_function(grid.points[0].parameters, config, None)
-    values = {**values, "message": "", "wall_time": 1.0}
+    values = {**values, "message": "", "wall_time": 1.0, "cpu_time": 1.0}
     times = []
     for point in grid.points:
         start = time.perf_counter()

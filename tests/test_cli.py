@@ -17,6 +17,7 @@ import zarr
 
 from foilsweep.cli import main
 from foilsweep.sweep import open_cube, run_sweep
+from foilsweep.sweep.cube import TIMING
 from foilsweep.sweep.standin import synthetic_point
 
 HOOK = ["--point-function", "foilsweep.sweep.standin:synthetic_point"]
@@ -195,7 +196,7 @@ def test_sigkill_mid_sweep_loses_only_points_in_flight_and_resumes(tmp_path, mon
     run_sweep(path, out=reference, scheduler="synchronous", progress=False, point_function=synthetic_point)
     expected = open_cube(reference).load()
     xr.testing.assert_identical(
-        resumed.drop_vars("wall_time").drop_attrs(), expected.drop_vars("wall_time").drop_attrs()
+        resumed.drop_vars(list(TIMING)).drop_attrs(), expected.drop_vars(list(TIMING)).drop_attrs()
     )
     assert resumed.attrs["config"] == expected.attrs["config"]
 

@@ -15,6 +15,7 @@ from foilsweep.cli import EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_OK, main
 from foilsweep.sweep import SweepError
 from foilsweep.sweep import run as run_module
 from foilsweep.sweep import slurm as slurm_module
+from foilsweep.sweep.cube import TIMING
 from foilsweep.sweep.executor import Executor, SlurmJobs
 from foilsweep.sweep.lock import lock_path
 
@@ -209,7 +210,7 @@ def cube_values(path):
     compare, as benchmarks/compare_cubes.py does)."""
     from foilsweep.sweep import open_cube
 
-    ds = open_cube(path).drop_vars("wall_time").load()
+    ds = open_cube(path).drop_vars(list(TIMING)).load()
     for key in ("history", "created", "foilsweep_commit", "wall_seconds"):
         ds.attrs.pop(key, None)
     return ds

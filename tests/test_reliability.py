@@ -29,6 +29,7 @@ from foilsweep.sweep import (
     run_sweep,
     verify_cube,
 )
+from foilsweep.sweep.cube import TIMING
 from foilsweep.sweep.lock import CubeLock, _start_time, lock_path
 from foilsweep.sweep.standin import synthetic_point
 
@@ -76,7 +77,7 @@ def finished_cube(tmp_path: Path, config=None, name="c.zarr") -> tuple[Path, Pat
 
 
 def data(out: Path) -> xr.Dataset:
-    return open_cube(out).load().drop_vars("wall_time").drop_attrs()
+    return open_cube(out).load().drop_vars(list(TIMING)).drop_attrs()
 
 
 # ------------------------------------------------------------------------------------------------ 1. lock

@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from foilsweep.sweep import open_cube
+from foilsweep.sweep.cube import TIMING
 from slurm_local import LocalSlurm, SlurmStartError
 from test_workflow import ROOT, check_ci_outputs, copy_workflow, paths, snakemake
 
@@ -119,7 +120,7 @@ def test_sweep_on_slurm_equals_the_local_run_and_says_where_its_jobs_are(slurm, 
     assert set(a.data_vars) == set(b.data_vars)
     assert dict(a.sizes) == dict(b.sizes)
     for name in a.data_vars:
-        if name == "wall_time":
+        if name in TIMING:
             continue
         x, y = a[name].values, b[name].values
         if x.dtype.kind in "fc":

@@ -14,6 +14,7 @@ import zarr
 
 import foilsweep
 from foilsweep.sweep import ConfigError, FailedPointsError, SweepError, open_cube, run_sweep
+from foilsweep.sweep.cube import TIMING
 from foilsweep.sweep.standin import expected_amplitude, synthetic_point
 
 CONFIG = {
@@ -127,7 +128,7 @@ def test_resume_runs_only_unfinished_points(tmp_path, monkeypatch):
     lines = log_lines(log)
     assert len(lines) == 5 and lines[-1].split()[:2] == ["0.1", "2.0"]
     again = open_cube(out).load()
-    xr.testing.assert_equal(again.drop_vars("wall_time"), complete.drop_vars("wall_time"))
+    xr.testing.assert_equal(again.drop_vars(list(TIMING)), complete.drop_vars(list(TIMING)))
     assert "resumed" in again.attrs["history"]
     run(CONFIG, out)  # nothing left to do
     assert len(log_lines(log)) == 5
@@ -202,7 +203,7 @@ def test_continuation_resume_starts_from_the_stored_state(tmp_path, monkeypatch)
     before = len(log_lines(log))
     run(config, out)
     assert len(log_lines(log)) - before == 1  # only the lost point, from its neighbour's stored state
-    xr.testing.assert_equal(open_cube(out).load().drop_vars("wall_time"), complete.drop_vars("wall_time"))
+    xr.testing.assert_equal(open_cube(out).load().drop_vars(list(TIMING)), complete.drop_vars(list(TIMING)))
 
 
 def test_continuation_resume_without_stored_states_rebuilds_them(tmp_path, monkeypatch):
@@ -216,7 +217,7 @@ def test_continuation_resume_without_stored_states_rebuilds_them(tmp_path, monke
     run(config, out)
     assert len(log_lines(log)) - before == 3  # two re-run (not re-written) to rebuild the state, one new
     again = open_cube(out).load()
-    xr.testing.assert_equal(again.drop_vars("wall_time"), complete.drop_vars(["wall_time", "restart_state"]))
+    xr.testing.assert_equal(again.drop_vars(list(TIMING)), complete.drop_vars([*TIMING, "restart_state"]))
 
 
 def test_a_continuation_branch_goes_on_from_its_last_converged_state(tmp_path):
@@ -289,3 +290,45 @@ def test_progress_line_counts_done_failed_and_gives_an_eta():
     quiet = io.StringIO()
     Progress(3, stream=quiet, enabled=False).update()
     assert quiet.getvalue() == ""
+
+
+@pytest.mark.parametrize("scheduler", ["synchronous", "threads"])
+def test_cpu_time_is_the_points_own_computing_not_its_waiting(tmp_path, scheduler):
+    """cpu_time counts what the point's thread computed: a point that sleeps 0.3 s costs almost nothing, one
+    that computes 0.3 s costs about that, while wall_time is 0.3 s for both (on threads, two points ran side
+    by side, so each thread must count only its own point)."""
+    seconds = 0.3
+    config = {**CONFIG, "grid": {"A": [0.1], "B": [0.5, 2.0], "mu_t": [1.0]}}
+    by_busy = {}
+    for busy in (False, True):
+        point_function = functools.partial(synthetic_point, seconds=seconds, busy=busy)
+        out = run_sweep(
+            config, out=tmp_path / f"{busy}.zarr", scheduler=scheduler, workers=2, progress=False,
+            point_function=point_function,
+        )  # fmt: skip
+        ds = open_cube(out)
+        assert ds.cpu_time.attrs["units"] == "s" and "thread" in ds.cpu_time.attrs["long_name"].lower()
+        by_busy[busy] = (ds.cpu_time.values.ravel(), ds.wall_time.values.ravel())
+    cpu_sleep, wall_sleep = by_busy[False]
+    cpu_busy, wall_busy = by_busy[True]
+    assert (wall_sleep >= seconds).all() and (wall_busy >= seconds).all()
+    assert (cpu_sleep < 0.1 * seconds).all(), cpu_sleep
+    # a busy point can lose CPU to the other thread (and to other processes) but not gain any
+    assert (cpu_busy <= wall_busy + 0.02).all() and (cpu_busy > 0.3 * seconds).all(), (cpu_busy, wall_busy)
+
+
+def test_a_cube_from_before_cpu_time_resumes_without_it(tmp_path):
+    """A cube written before ``cpu_time`` existed (here: the array removed) resumes: the pending point is
+    computed and written, and the cube still has no cpu_time (the writer writes what the store holds)."""
+    import shutil
+
+    out = run(CONFIG, tmp_path / "old.zarr")
+    complete = open_cube(out).load()
+    shutil.rmtree(out / "cpu_time")
+    zarr.open_group(str(out), mode="r+", use_consolidated=False)["status"][0, 1, 0] = np.int8(0)
+    zarr.consolidate_metadata(str(out))
+    run(CONFIG, out)
+    again = open_cube(out).load()
+    assert "cpu_time" not in again and (again.status.values == 1).all()
+    assert "resumed" in again.attrs["history"] and "(1 points)" in again.attrs["history"]
+    xr.testing.assert_equal(again.drop_vars("wall_time"), complete.drop_vars(list(TIMING)))

@@ -12,6 +12,7 @@ import zarr
 
 import foilsweep
 from foilsweep.sweep import normalize_config, open_cube, run_sweep
+from foilsweep.sweep.cube import TIMING
 from foilsweep.sweep.points import settle_options
 from foilsweep.sweep.reduce import reduce_trajectory
 from foilsweep.sweep.standin import synthetic_point
@@ -110,7 +111,7 @@ def test_continuation_with_the_solver_restarts_from_the_neighbour(tmp_path):
     run_sweep(config, out=out, scheduler="synchronous", progress=False)
     again = open_cube(out).load()
     xr.testing.assert_identical(
-        again.drop_vars("wall_time").drop_attrs(), ds.drop_vars("wall_time").drop_attrs()
+        again.drop_vars(list(TIMING)).drop_attrs(), ds.drop_vars(list(TIMING)).drop_attrs()
     )
 
 

@@ -93,6 +93,10 @@ def extra_coords(config: dict) -> dict[str, tuple[np.ndarray, dict]]:
     return out
 
 
+#: the variables that say how long a point took: they differ run to run, the rest of a cube does not
+TIMING = ("wall_time", "cpu_time")
+
+
 def cube_variables(config: dict) -> dict[str, VariableSpec]:
     """The cube's per-point variables for a normalised config (the optional ones as ``store`` asks)."""
     v = {
@@ -155,6 +159,13 @@ def cube_variables(config: dict) -> dict[str, VariableSpec]:
             "fitted to the decay of the stroboscopic returns; NaN when not periodic or not measured",
         ),
         "wall_time": VariableSpec((), "float64", "wall-clock time of the point", units="s"),
+        "cpu_time": VariableSpec(
+            (),
+            "float64",
+            "CPU time of the thread that ran the point (time.thread_time): its cost without the time it "
+            "waited for other processes, so comparable across busy and idle machines (wall_time is not)",
+            units="s",
+        ),
     }
     dynamics = config.get("dynamics", {})
     if dynamics.get("lyapunov") or dynamics.get("floquet"):

@@ -215,6 +215,7 @@ def _failure_message(exc: BaseException) -> str:
 
 def _run(point_function: PointFunction, point: Point, config: dict, restart) -> tuple[dict, Any]:
     start = time.perf_counter()
+    cpu_start = time.thread_time()  # the point computes in this thread (the kernel drops the GIL, not the thread)
     try:
         values, state = point_function(point.parameters, config, restart)
         record = {"status": CONVERGED, "message": "", "values": dict(values)}
@@ -225,6 +226,7 @@ def _run(point_function: PointFunction, point: Point, config: dict, restart) -> 
     record["label"] = point.label()
     record["values"]["message"] = record["message"]
     record["values"]["wall_time"] = record["seconds"] = time.perf_counter() - start
+    record["values"]["cpu_time"] = record["cpu_seconds"] = time.thread_time() - cpu_start
     return record, state
 
 

@@ -30,7 +30,7 @@ def reduce_trajectory(ds: xr.Dataset, config: dict) -> dict[str, np.ndarray]:
     -------
     dict
         Variable name -> value of the shape :func:`foilsweep.sweep.cube.cube_variables` gives it
-        (everything but ``status``, ``message`` and ``wall_time``, which the runner adds).
+        (everything but ``status``, ``message``, ``wall_time`` and ``cpu_time``, which the runner adds).
     """
     from foilsweep import analysis
 

@@ -459,10 +459,12 @@ class _Tally:
 
     predicted: PointCost
     measured: float = 0.0
+    cpu: float = 0.0
     failures: list[dict] = field(default_factory=list)
 
     def add(self, record: dict) -> None:
         self.measured += float(record.get("seconds", 0.0))
+        self.cpu += float(record.get("cpu_seconds", 0.0))
         if record["status"] == FAILED:
             self.failures.append(record)
 
@@ -548,8 +550,8 @@ def _summarise(out: Path, config: dict, grid: Grid, tally: _Tally, options: RunO
             predicted = tally.predicted
             print(
                 f"  cost: predicted {predicted['expected']:.0f} core-s (cap {predicted['cap']:.0f}), "
-                f"measured {tally.measured:.0f} core-s (the points' wall times), measured/predicted "
-                f"{tally.measured / max(predicted['expected'], 1e-9):.2f}",
+                f"measured {tally.measured:.0f} core-s (the points' wall times; {tally.cpu:.0f} CPU-s in "
+                f"their threads), measured/predicted {tally.measured / max(predicted['expected'], 1e-9):.2f}",
                 file=sys.stderr,
             )
         for record in tally.failures[:5]:

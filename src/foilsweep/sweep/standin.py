@@ -73,7 +73,7 @@ def synthetic_point(
     values = {}
     for name, spec in cube_variables(config).items():
         shape = tuple(sizes[d] for d in spec.dims)
-        if spec.dtype == "object" or name in ("status", "wall_time"):
+        if spec.dtype == "object" or name in ("status", "wall_time", "cpu_time"):
             continue
         if spec.dtype == "bool":
             values[name] = np.bool_(B > 1.0)
