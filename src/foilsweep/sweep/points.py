@@ -215,7 +215,7 @@ def _failure_message(exc: BaseException) -> str:
 
 def _run(point_function: PointFunction, point: Point, config: dict, restart) -> tuple[dict, Any]:
     start = time.perf_counter()
-    cpu_start = time.thread_time()  # the point computes in this thread (the kernel drops the GIL, not the thread)
+    cpu_start = time.thread_time()  # the point computes in this thread (the kernel only drops the GIL)
     try:
         values, state = point_function(point.parameters, config, restart)
         record = {"status": CONVERGED, "message": "", "values": dict(values)}
