@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 import functools
 import json
+import time
 from pathlib import Path
 
 import numpy as np
@@ -292,29 +293,47 @@ def test_progress_line_counts_done_failed_and_gives_an_eta():
     assert quiet.getvalue() == ""
 
 
+def _spin(iterations: int) -> float:
+    x = 0.0
+    for _ in range(iterations):
+        x = x * 0.999 + 1.0
+    return x
+
+
+def _computing_point(parameters, config, restart=None, *, iterations: int):
+    _spin(iterations)  # a fixed amount of computing, however long the machine makes it wait
+    return synthetic_point(parameters, config, restart)
+
+
 @pytest.mark.parametrize("scheduler", ["synchronous", "threads"])
 def test_cpu_time_is_the_points_own_computing_not_its_waiting(tmp_path, scheduler):
-    """cpu_time counts what the point's thread computed: a point that sleeps 0.3 s costs almost nothing, one
-    that computes 0.3 s costs about that, while wall_time is 0.3 s for both (on threads, two points ran side
-    by side, so each thread must count only its own point)."""
-    seconds = 0.3
+    """cpu_time counts what the point's thread computed, not how long it took: a point that sleeps 0.3 s
+    costs almost nothing; one that does a fixed amount of computing costs what that computing costs in this
+    thread, also when two such points run side by side on threads (each thread counts only its own point,
+    and sharing the GIL lengthens only their wall times) and whatever else loads the machine."""
+    iterations = 1_000_000
+    reference = time.thread_time()
+    _spin(iterations)
+    reference = time.thread_time() - reference
     config = {**CONFIG, "grid": {"A": [0.1], "B": [0.5, 2.0], "mu_t": [1.0]}}
-    by_busy = {}
-    for busy in (False, True):
-        point_function = functools.partial(synthetic_point, seconds=seconds, busy=busy)
+    functions = {
+        "sleeping": functools.partial(synthetic_point, seconds=0.3, busy=False),
+        "computing": functools.partial(_computing_point, iterations=iterations),
+    }
+    times = {}
+    for label, point_function in functions.items():
         out = run_sweep(
-            config, out=tmp_path / f"{busy}.zarr", scheduler=scheduler, workers=2, progress=False,
+            config, out=tmp_path / f"{label}.zarr", scheduler=scheduler, workers=2, progress=False,
             point_function=point_function,
         )  # fmt: skip
         ds = open_cube(out)
         assert ds.cpu_time.attrs["units"] == "s" and "thread" in ds.cpu_time.attrs["long_name"].lower()
-        by_busy[busy] = (ds.cpu_time.values.ravel(), ds.wall_time.values.ravel())
-    cpu_sleep, wall_sleep = by_busy[False]
-    cpu_busy, wall_busy = by_busy[True]
-    assert (wall_sleep >= seconds).all() and (wall_busy >= seconds).all()
-    assert (cpu_sleep < 0.1 * seconds).all(), cpu_sleep
-    # a busy point can lose CPU to the other thread (and to other processes) but not gain any
-    assert (cpu_busy <= wall_busy + 0.02).all() and (cpu_busy > 0.3 * seconds).all(), (cpu_busy, wall_busy)
+        times[label] = (ds.cpu_time.values.ravel(), ds.wall_time.values.ravel())
+    cpu, wall = times["sleeping"]
+    assert (wall >= 0.3).all() and (cpu < 0.05).all(), (cpu, wall)
+    cpu, wall = times["computing"]
+    assert (cpu <= wall + 0.01).all(), (cpu, wall)
+    assert (cpu > 0.5 * reference).all() and (cpu < 2.0 * reference + 0.05).all(), (cpu, reference)
 
 
 def test_a_cube_from_before_cpu_time_resumes_without_it(tmp_path):
