@@ -2,19 +2,19 @@
 
 Per point: its cost in seconds (``cpu_time``, the CPU time of the thread that ran it, where the cube has it:
 honest on a busy machine; else ``wall_time``, which other processes inflate), the periods it ran and the cap
-(``periods``). Binned by base, A and mu_t
-(nearest bin), at n = 64 (other n scaled by the model's n factor), the table holds:
+(``periods``). Binned by base, A and mu_t (nearest bin), at n = 64 (other n scaled by the model's n factor),
+the table holds:
 
-- ``cells``: per (base, A, mu_t) the median over converged points of wall time / (periods_run *
+- ``cells``: per (base, A, mu_t) the median over converged points of that cost / (periods_run *
   steps_per_period): the cost of a step actually taken (the ``cap`` estimate);
 - ``expected_cells``: per (base, settle or fixed_length, A, mu_t) the mean over every point, failed ones
-  included, of wall time / (periods * steps_per_period): what a capped step costs in expectation, settled
+  included, of the cost / (periods * steps_per_period): what a capped step costs in expectation, settled
   stops, early failures and slow whipping points averaged as they came (the ``expected`` estimate);
 - ``settle_fraction``: per base, the fraction of capped periods that the settled cubes ran (the fallback);
 - ``dynamics_factor``: per base, measured over expected for the cubes with ``dynamics`` (left out of the
   cells, whose points they would inflate with their twin runs).
 
-Prints the table and, per cube, its measured cost (every point's wall time) beside two predictions: from
+Prints the table and, per cube, its measured cost (every point's, summed) beside two predictions: from
 the table written (in sample) and from a table made without that cube (leave one out: what the model
 would have said before the cube was run).
 
@@ -47,13 +47,13 @@ class Cube:
     timed: np.ndarray  # has a positive, finite time (converged or failed)
     A: np.ndarray
     mu_t: np.ndarray
-    wall: np.ndarray  # seconds, as measured (from ``clock``)
+    seconds: np.ndarray  # each point's cost, as measured (from ``clock``)
     per_run_step: np.ndarray  # at n = 64
     per_capped_step: np.ndarray  # at n = 64
 
     @property
     def measured(self) -> float:
-        return float(np.sum(self.wall[self.timed]))
+        return float(np.sum(self.seconds[self.timed]))
 
 
 def load(path: Path) -> Cube:
@@ -70,11 +70,11 @@ def load(path: Path) -> Cube:
     ok = flat["status"].values == 1
     cap = float(config["periods"])
     run = flat["periods_run"].values if "periods_run" in flat else np.full(ok.shape, cap)
-    wall = flat[clock].values.astype(float)
-    timed = np.isfinite(wall) & (wall > 0)
+    seconds = flat[clock].values.astype(float)
+    timed = np.isfinite(seconds) & (seconds > 0)
     scale = num["steps_per_period"] * _n_factor(num["n"])
     with np.errstate(invalid="ignore", divide="ignore"):
-        per_run = wall / (run * scale)
+        per_run = seconds / (run * scale)
     return Cube(
         name=path.name,
         config=config,
@@ -84,9 +84,9 @@ def load(path: Path) -> Cube:
         timed=timed,
         A=np.broadcast_to(flat["A"].values, ok.shape).astype(float),
         mu_t=np.broadcast_to(flat["mu_t"].values, ok.shape).astype(float),
-        wall=wall,
+        seconds=seconds,
         per_run_step=per_run,
-        per_capped_step=wall / (cap * scale),
+        per_capped_step=seconds / (cap * scale),
     )
 
 
@@ -200,10 +200,9 @@ def main(argv=None) -> int:
     print(f"\nsettle fraction of the cap: {table['settle_fraction']}")
     print(f"dynamics factor: {table['dynamics_factor']}")
     print(
-        "\ncube                     in sample   leave one out   measured (core-s)   ratio (leave one out)",
-        end="",
+        "\ncube                     in sample   leave one out   measured (core-s)   ratio (leave one out)"
+        "   from"
     )
-    print("   from")
     sums = [0.0, 0.0, 0.0]
     for c in cubes:
         inside = predict(c, c.config, table)

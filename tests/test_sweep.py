@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 import functools
 import json
+import shutil
 import time
 from pathlib import Path
 
@@ -339,8 +340,6 @@ def test_cpu_time_is_the_points_own_computing_not_its_waiting(tmp_path, schedule
 def test_a_cube_from_before_cpu_time_resumes_without_it(tmp_path):
     """A cube written before ``cpu_time`` existed (here: the array removed) resumes: the pending point is
     computed and written, and the cube still has no cpu_time (the writer writes what the store holds)."""
-    import shutil
-
     out = run(CONFIG, tmp_path / "old.zarr")
     complete = open_cube(out).load()
     shutil.rmtree(out / "cpu_time")

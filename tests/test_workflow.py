@@ -311,7 +311,7 @@ def check_ci_outputs(target: Path, cores: int | None, figures: list[str] | None 
     # provenance: every sweep, its config's hash, the cores, and the counts of the cube itself
     provenance = json.loads((target / paths.PROVENANCE).read_text())
     assert provenance["cores"] == cores and provenance["profile"] == "ci"
-    assert set(provenance["sweeps"]) == (set(paths.all_sweeps()) if figures is None else sweeps)
+    assert set(provenance["sweeps"]) == sweeps  # all_sweeps() when figures is None
     for sweep, record in provenance["sweeps"].items():
         config_bytes = (target / paths.sweep_config(sweep)).read_bytes()
         assert record["config_sha256"] == hashlib.sha256(config_bytes).hexdigest(), sweep
