@@ -118,3 +118,49 @@ def test_the_checker_sees_upward_and_sideways_imports(tmp_path):
     assert len(wrong) == 3 and "package root" in wrong[2]
     assert _violations("foilsweep.figures.fixed", [(1, "foilsweep.sweep.cube")])  # siblings
     assert not _violations("foilsweep.figures.fixed", [(1, "foilsweep.analysis.cubes")])
+
+
+# What each kind of workflow job imports before it does anything (workflows/scripts/figure.py, fit.py and
+# `foilsweep sweep`), and the scipy subpackages that only some functions need: each costs most of a second
+# of every job's start-up, so they are imported inside those functions (linear's brentq, the scaling fits'
+# t quantile, resonance_peaks' find_peaks, interpolation off the saved times).
+JOB_IMPORTS = {
+    "figure or fit job": "import foilsweep; from foilsweep import figures, analysis; import foilsweep.sweep",
+    "sweep job": "import foilsweep.cli, foilsweep.sweep.run, foilsweep.sweep.reduce, foilsweep.analysis",
+}
+DEFERRED = ("scipy.stats", "scipy.optimize", "scipy.signal", "scipy.interpolate")
+
+
+@pytest.mark.parametrize("job", sorted(JOB_IMPORTS))
+def test_a_jobs_start_up_imports_no_scipy_subpackage_it_may_not_need(job):
+    import json
+    import subprocess
+    import sys
+
+    code = f"{JOB_IMPORTS[job]}; import json, sys; print(json.dumps(sorted(sys.modules)))"
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr[-2000:]
+    loaded = set(json.loads(result.stdout.splitlines()[-1]))
+    assert "foilsweep.analysis.scaling" in loaded and "foilsweep.linear" in loaded  # the importers are there
+    imported = sorted(loaded & set(DEFERRED))
+    assert not imported, f"{job} imports {imported} at start-up"
+
+
+def test_the_deferred_imports_still_work():
+    # each function whose scipy import moved inside it, called once (their results are tested elsewhere)
+    import numpy as np
+    import xarray as xr
+
+    from foilsweep import linear
+    from foilsweep.analysis import fit_power_law, values_at
+    from foilsweep.analysis.vibration import resonance_peaks
+
+    assert abs(linear.omega(1)[0] - 1.8751040687) < 1e-9  # the clamped-free beam's first root
+    x = np.array([1.0, 2.0, 4.0, 8.0])
+    low, high = fit_power_law(x, 3 * x**0.25 * (1 + 0.01 * np.array([1, -1, 1, -1]))).interval
+    assert low < 0.25 < high
+    peaks = resonance_peaks(np.linspace(1, 10, 50), np.exp(-((np.linspace(1, 10, 50) - 4) ** 2)), log=False)
+    assert abs(peaks.B[0] - 4) < 0.2
+    t = np.linspace(0, 1, 11)
+    da = xr.DataArray(t**2, coords={"t": t}, dims="t")
+    assert abs(values_at(da, [0.55])[0] - 0.3025) < 1e-3  # between two saved times: interpolated

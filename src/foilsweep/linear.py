@@ -24,7 +24,6 @@ from collections.abc import Callable
 from functools import lru_cache
 
 import numpy as np
-from scipy.optimize import brentq
 
 __all__ = [
     "omega",
@@ -54,6 +53,8 @@ def _characteristic(w: float) -> float:
 
 @lru_cache(maxsize=8)
 def _omega_cached(k: int) -> tuple[float, ...]:
+    from scipy.optimize import brentq  # here, not at the top: scipy.optimize costs most of a second to import
+
     roots = []
     for i in range(1, k + 1):
         # Exactly one root in ((i - 1)π, iπ): cos changes sign there and |sech| < 1 cannot add another.
@@ -160,6 +161,8 @@ def _pinned_characteristic(b: float) -> float:
 @lru_cache(maxsize=8)
 def _pinned_cached(k: int) -> tuple[float, ...]:
     # Exactly one root in (iπ, iπ + π/2): there tan rises from 0 to +inf and tanh stays within (0, 1).
+    from scipy.optimize import brentq
+
     return tuple(
         brentq(_pinned_characteristic, i * np.pi + 1e-3, i * np.pi + 0.5 * np.pi - 1e-9, xtol=1e-15,
                rtol=4 * np.finfo(float).eps, maxiter=200)

@@ -12,7 +12,6 @@ from typing import NamedTuple
 
 import numpy as np
 import xarray as xr
-from scipy.interpolate import CubicSpline
 
 from .periodicity import periodicity, stroboscopic
 from .vibration import _period_segments, vibration_amplitude
@@ -212,6 +211,8 @@ def body_frame(ds: xr.Dataset, periods=None, stations: int = 101, xi_range: tupl
         raise ValueError("ds: the body folds back (x not increasing along s), xi is not a coordinate")
     extent = float(np.min(xi[:, -1]))
     grid = np.linspace(lo_f * extent, hi_f * extent, int(stations))
+    from scipy.interpolate import CubicSpline  # here: scipy.interpolate costs most of a second to import
+
     field = np.empty((M, grid.size))
     for k in range(M):
         field[k] = CubicSpline(s, y[k])(CubicSpline(xi[k], s)(grid))

@@ -11,7 +11,6 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from scipy import stats
 
 from . import paper
 
@@ -110,6 +109,8 @@ def fit_power_law(x, y, confidence: float = 0.95, x_range: tuple[float, float] |
         sigma2 = float(np.sum(resid**2)) / (n - 2)
         se_a = np.sqrt(sigma2 / suu)
         se_b = np.sqrt(sigma2 * (1.0 / n + ubar**2 / suu))
+        from scipy import stats  # here, not at the top: it costs a second of every job's start-up
+
         q = float(stats.t.ppf(0.5 + confidence / 2, n - 2))
         interval = (a - q * se_a, a + q * se_a)
         pre_interval = (float(np.exp(b - q * se_b)), float(np.exp(b + q * se_b)))

@@ -10,7 +10,6 @@ from typing import NamedTuple
 
 import numpy as np
 import xarray as xr
-from scipy.signal import find_peaks
 
 from .. import linear
 from .window import _check_dataset, _time_step, _whole_period_samples, free_end, trailing, window_bounds
@@ -221,6 +220,8 @@ def resonance_peaks(B, amplitude, log: bool = True, prominence: float = 0.0) -> 
     if np.any(np.diff(Bs) <= 0):
         raise ValueError("B must not repeat")
     u = np.log(Bs) if log else Bs
+    from scipy.signal import find_peaks  # here: scipy.signal (and scipy.stats) cost a second at import
+
     found, _ = find_peaks(As, prominence=prominence if prominence > 0 else None)
     Bp, Ap = [], []
     for i in found:

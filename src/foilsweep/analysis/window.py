@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import numpy as np
 import xarray as xr
-from scipy.interpolate import CubicSpline
 
 __all__ = [
     "free_end",
@@ -207,6 +206,8 @@ def values_at(da: xr.DataArray, times) -> np.ndarray:
     idx = np.clip(idx, 0, t.size - 1)
     if np.all(np.abs(t[idx] - times) <= _TIME_TOL * h):
         return values[idx]
+    from scipy.interpolate import CubicSpline  # here: scipy.interpolate costs most of a second to import
+
     return CubicSpline(t, values, axis=0)(times)
 
 
