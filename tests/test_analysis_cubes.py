@@ -166,6 +166,17 @@ def test_settled_summary_over_the_converged_points():
     assert cubes.settled_summary(make_cube(0.1, 1.0, 1.0)) is None
 
 
+def test_under_resolved_marks_the_converged_points_above_the_threshold():
+    # four points: resolved, under-resolved, under-resolved but failed (not marked), exactly at the threshold
+    cube = make_cube(0.1, [1.0, 2.0, 3.0, 4.0], 1.0, failed=[(0, 2, 0)])
+    limit = cubes.UNDER_RESOLVED_TURNING
+    cube["max_turning"] = (cube["status"].dims, np.array([0.01, 0.5, 0.9, limit]).reshape(1, 4, 1))
+    assert cubes.under_resolved(cube).values.ravel().tolist() == [False, True, False, False]
+    assert cubes.under_resolved(cube, threshold=0.005).values.ravel().tolist() == [True, True, False, True]
+    assert cubes.under_resolved(_permuted(cube)).values.ravel().tolist() == [False, True, False, False]
+    assert cubes.under_resolved(make_cube(0.1, 1.0, 1.0)) is None  # a cube from before max_turning
+
+
 def test_settled_share_in_the_figure_titles_reads_the_summary():
     from foilsweep.figures import fixed
 

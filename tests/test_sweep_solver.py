@@ -212,3 +212,27 @@ def test_settled_sweep_stops_points_early_and_records_it(tmp_path, capsys):
     point = ds.sel(A=0.2, B=2.0, mu_t=1.0)
     for name in ("amplitude", "period", "periods_run", "settled", "contraction", "mean_power"):
         np.testing.assert_allclose(point[name].values, expected[name], rtol=1e-12, err_msg=name)
+
+
+def test_max_turning_is_the_largest_turn_over_one_interval_and_marks_the_violent_point(tmp_path):
+    from foilsweep.analysis.cubes import UNDER_RESOLVED_TURNING, under_resolved
+
+    config = {**CONFIG, "name": "turning", "grid": {"A": [0.1, 0.3], "B": [0.15, 1.0], "mu_t": [1.0]}}
+    ds = open_cube(run_sweep(config, out=tmp_path / "c.zarr", scheduler="synchronous", progress=False))
+    attrs = ds["max_turning"].attrs
+    assert attrs["units"] == "rad"
+    assert f"under_resolved marks the points above {UNDER_RESOLVED_TURNING:g} rad" in attrs["comment"]
+    window = CONFIG["window"]
+    for A in (0.1, 0.3):
+        for B in (0.15, 1.0):
+            trajectory, _ = direct(config, A=A, B=B, mu_t=1.0)
+            # by hand: |kappa| at every node and saved time of the last `window` periods, times h = 1/n
+            late = trajectory["t"].values >= trajectory["t"].values[-1] - window - 1e-9
+            expected = np.abs(trajectory["kappa"].values[late]).max() / CONFIG["numerics"]["n"]
+            got = float(ds["max_turning"].sel(A=A, B=B, mu_t=1.0))
+            assert got == pytest.approx(expected, rel=1e-12), (A, B)
+    smooth = float(ds["max_turning"].sel(A=0.1, B=1.0, mu_t=1.0))
+    violent = float(ds["max_turning"].sel(A=0.3, B=0.15, mu_t=1.0))
+    assert smooth < 0.1 < 1.0 < violent  # the foil whipping over kinks at n = 16 (about 2.9 rad an interval)
+    marked = under_resolved(ds).sel(mu_t=1.0)
+    assert bool(marked.sel(A=0.3, B=0.15)) and not bool(marked.sel(A=0.1, B=1.0))

@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from foilsweep.analysis.cubes import UNDER_RESOLVED_TURNING
 from foilsweep.sweep import open_cube
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -315,8 +316,14 @@ def check_ci_outputs(target: Path, cores: int | None, figures: list[str] | None 
     for sweep, record in provenance["sweeps"].items():
         config_bytes = (target / paths.sweep_config(sweep)).read_bytes()
         assert record["config_sha256"] == hashlib.sha256(config_bytes).hexdigest(), sweep
-        status = open_cube(target / paths.cube(sweep)).status.values
+        cube = open_cube(target / paths.cube(sweep))
+        status = cube.status.values
         assert record["points"] == status.size and record["converged"] == int((status == 1).sum()), sweep
+        coarse = (status == 1) & (cube.max_turning.values > UNDER_RESOLVED_TURNING)  # by hand
+        assert record["under_resolved"] == int(coarse.sum()), sweep
+        table = report.split("## Cubes behind the figures", 1)[1].splitlines()
+        row = next(line for line in table if line.startswith(f"| {sweep} |"))
+        assert row.split(" | ")[5] == str(int(coarse.sum())), row  # the report's under-resolved column
     assert provenance["core_hours"] > 0 and provenance["wall_seconds"] > 0
 
 

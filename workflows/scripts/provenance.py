@@ -49,7 +49,7 @@ def snakemake_invocations(log_dir: Path) -> list[dict]:
 def sweep_record(cube_path: str, config_path: str, benchmark: str | None) -> dict:
     import xarray as xr
 
-    from foilsweep.analysis.cubes import settled_summary, status_counts
+    from foilsweep.analysis.cubes import settled_summary, status_counts, under_resolved
 
     cube = xr.open_zarr(cube_path)
     counts = status_counts(cube)
@@ -76,6 +76,9 @@ def sweep_record(cube_path: str, config_path: str, benchmark: str | None) -> dic
     if settled is not None:
         for key in ("settled", "not_settled", "periods_run", "periods_cap"):
             record[key] = settled[key]
+    coarse = under_resolved(cube)
+    if coarse is not None:  # converged points above UNDER_RESOLVED_TURNING (cubes made before it lack it)
+        record["under_resolved"] = int(coarse.values.sum())
     return record
 
 

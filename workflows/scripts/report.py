@@ -82,7 +82,17 @@ def _cube_summary(path: str) -> dict:
         numerics=cube.attrs.get("numerics", ""),
         wall=wall,
         settled=_settled_cell(cube),
+        coarse=_coarse_cell(cube),
     )
+
+
+def _coarse_cell(cube) -> str:
+    """Converged points not resolved at the cube's n (analysis.cubes.under_resolved), "-" for a cube made
+    before max_turning existed."""
+    from foilsweep.analysis.cubes import under_resolved
+
+    mask = under_resolved(cube)
+    return "-" if mask is None else str(int(mask.values.sum()))
 
 
 def _settled_cell(cube) -> str:
@@ -474,13 +484,16 @@ def main(argv=None) -> int:
             "",
         ]
     if args.cubes:
+        from foilsweep.analysis.cubes import UNDER_RESOLVED_TURNING
+
         jobs = _job_seconds(args.benchmarks)
         lines += [
             "## Cubes behind the figures",
             "",
             "| cube | points | converged | failed | settled / judged (mean periods run) "
+            f"| under-resolved (max_turning > {UNDER_RESOLVED_TURNING:g} rad) "
             "| simulation s (sum over points) | job wall s | protocol |",
-            "|---|---|---|---|---|---|---|---|",
+            "|---|---|---|---|---|---|---|---|---|",
         ]
         total = 0.0
         for path in args.cubes:
@@ -489,6 +502,7 @@ def main(argv=None) -> int:
             wall = jobs.get(c["name"], (float("nan"), float("nan")))[0]
             lines.append(
                 f"| {c['name']} | {c['points']} | {c['converged']} | {c['failed']} | {c['settled']} | "
+                f"{c['coarse']} | "
                 f"{c['wall']:.1f} | "
                 f"{wall:.1f} | {c['protocol']} |"
             )

@@ -27,6 +27,8 @@ __all__ = [
     "converged",
     "status_counts",
     "settled_summary",
+    "UNDER_RESOLVED_TURNING",
+    "under_resolved",
     "only",
     "values",
     "fmt",
@@ -94,6 +96,21 @@ def status_counts(cube: xr.Dataset) -> dict[str, int]:
     status = _status(cube)
     values_ = np.asarray(status.values)
     return {meaning: int(np.sum(values_ == code)) for meaning, code in flag_codes(status, "status").items()}
+
+
+#: max_turning (rad) above which :func:`under_resolved` marks a point: the resolved states measured turned
+#: at most 0.06 rad an interval, the unresolved ones at least 0.36 (docs/sweeps.md, "Is a point resolved?";
+#: between the two the choice is a judgement, not a measurement)
+UNDER_RESOLVED_TURNING = 0.2
+
+
+def under_resolved(cube: xr.Dataset, threshold: float = UNDER_RESOLVED_TURNING) -> xr.DataArray | None:
+    """Converged points whose foil turned more than ``threshold`` rad over one arclength interval in the
+    analysed window (cube variable ``max_turning``): their state is not resolved at the cube's n, so their
+    values may change at finer n. None for a cube without ``max_turning`` (made before it existed)."""
+    if "max_turning" not in cube:
+        return None
+    return converged(cube) & (cube["max_turning"] > threshold)
 
 
 def settled_summary(cube: xr.Dataset) -> dict | None:

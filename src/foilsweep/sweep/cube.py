@@ -93,6 +93,15 @@ def extra_coords(config: dict) -> dict[str, tuple[np.ndarray, dict]]:
     return out
 
 
+#: what max_turning says about a point's resolution (measured: docs/sweeps.md, "Is a point resolved?")
+TURNING_COMMENT = (
+    "a resolution check at the point's n, necessary but not sufficient: in the states measured "
+    "(benchmarks/resolution.py) it was 0.01-0.06 rad where amplitude and power agreed with twice the n to "
+    "0.7 % or better, and 0.36-1.8 rad where the larger of the two changed by 17-68 % at twice the n or "
+    "the finer run failed; a small value does not exclude another attractor at finer n. "
+    "foilsweep.analysis.cubes.under_resolved marks the points above 0.2 rad"
+)
+
 #: the variables that say how long a point took: they differ run to run, the rest of a cube does not
 TIMING = ("wall_time", "cpu_time")
 
@@ -127,6 +136,14 @@ def cube_variables(config: dict) -> dict[str, VariableSpec]:
         "speed_drift": VariableSpec((), "float64", "drift of -u_bar per period over the window"),
         "mean_power": VariableSpec((), "float64", "mean input power P_bar over the window"),
         "power_drift": VariableSpec((), "float64", "drift of P_bar per period over the window"),
+        "max_turning": VariableSpec(
+            (),
+            "float64",
+            "largest angle the foil turns through over one arclength interval, h max|kappa|, over the "
+            "saved states of the analysed window",
+            units="rad",
+            extra=(("comment", TURNING_COMMENT),),
+        ),
         "regularised_steps": VariableSpec(
             (), "int64", "time steps in which the friction regularisation acted"
         ),

@@ -86,6 +86,9 @@ def reduce_trajectory(ds: xr.Dataset, config: dict) -> dict[str, np.ndarray]:
         out["tip_y"] = fit_length(tip["y"].values, samples)
         out["tip_y_t"] = fit_length(tip["y_t"].values, samples)
 
+    # the resolution check: the largest angle the foil turns through over one interval of the grid
+    kappa = analysis.trailing(ds, window)["kappa"]
+    out["max_turning"] = np.float64(np.abs(kappa.values).max() / (kappa.sizes["s"] - 1))
     out["regularised_steps"] = np.int64(ds["regularised"].sum()) if "regularised" in ds else np.int64(-1)
     out["iterations"] = np.float64(ds["iterations"].mean()) if "iterations" in ds else np.float64(np.nan)
     out["t_end"] = np.float64(ds["t"][-1])
