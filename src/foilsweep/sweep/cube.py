@@ -98,7 +98,8 @@ TURNING_COMMENT = (
     "a resolution check at the point's n, necessary but not sufficient: in the states measured "
     "(benchmarks/resolution.py) it was 0.01-0.06 rad where amplitude and power agreed with twice the n to "
     "0.7 % or better, and 0.36-1.8 rad where the larger of the two changed by 17-68 % at twice the n or "
-    "the finer run failed; a small value does not exclude another attractor at finer n. "
+    "the finer run failed, except where the finer n found another attractor: a small value does not "
+    "exclude one. "
     "foilsweep.analysis.cubes.under_resolved marks the points above 0.2 rad"
 )
 
