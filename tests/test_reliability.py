@@ -302,6 +302,14 @@ def test_show_says_damaged_instead_of_converged(tmp_path, capsys):
     assert "damaged A=0.2, B=2, mu_t=1: status/c/1/1/0: unreadable" in capsys.readouterr().out
 
 
+def test_show_says_a_damaged_max_turning_and_still_describes_the_rest(tmp_path, capsys):
+    _, out = finished_cube(tmp_path)
+    DAMAGE["truncated"](_chunk(out, "max_turning"))
+    assert main(["show", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "under-resolved: max_turning DAMAGED" in text and "status: 0 pending, 4 converged" in text
+
+
 def test_an_old_cube_without_checksums_still_opens_and_resumes(tmp_path, monkeypatch):
     from foilsweep.sweep import cube
 

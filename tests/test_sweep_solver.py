@@ -236,3 +236,10 @@ def test_max_turning_is_the_largest_turn_over_one_interval_and_marks_the_violent
     assert smooth < 0.1 < 1.0 < violent  # the foil whipping over kinks at n = 16 (about 2.9 rad an interval)
     marked = under_resolved(ds).sel(mu_t=1.0)
     assert bool(marked.sel(A=0.3, B=0.15)) and not bool(marked.sel(A=0.1, B=1.0))
+    # foilsweep show says how many, counted here by hand from the values
+    from foilsweep.sweep.cube import describe_cube
+
+    coarse = int(((ds.status.values == 1) & (ds.max_turning.values > 0.2)).sum())
+    assert 1 <= coarse <= 3
+    expected = f"under-resolved: {coarse} of 4 converged points turn more than 0.2 rad over one interval"
+    assert expected in describe_cube(tmp_path / "c.zarr")
