@@ -116,6 +116,38 @@ def test_two_concurrent_runs_on_one_out_one_computes_the_other_refuses(tmp_path)
     assert "in use by another foilsweep run (pid" in loser and "Traceback" not in loser
 
 
+@pytest.mark.parametrize("record", ["none yet", "a dead holder's"])
+def test_a_run_refused_while_the_holder_writes_its_record_still_names_the_holder(tmp_path, record):
+    # The winner of a race takes the flock, then writes its record: a run refused in between must wait
+    # for the record rather than say "another process" (or name the dead holder being taken over).
+    import fcntl
+    import json
+    import threading
+
+    from foilsweep.sweep.lock import _me
+
+    out = tmp_path / "c.zarr"
+    path = lock_path(out)
+    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    if record == "a dead holder's":
+        os.pwrite(fd, json.dumps({**_me(), "pid": 2**22 + 12345}).encode(), 0)  # above pid_max: dead
+    fcntl.flock(fd, fcntl.LOCK_EX)
+
+    def write_record():
+        time.sleep(0.3)
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, json.dumps(_me()).encode(), 0)
+
+    writer = threading.Thread(target=write_record)
+    writer.start()
+    try:
+        with pytest.raises(CubeLockedError, match=f"pid {os.getpid()} on "):
+            CubeLock(out).acquire()
+    finally:
+        writer.join()
+        os.close(fd)
+
+
 def test_the_lock_of_a_killed_run_is_taken_over(tmp_path, capsys):
     path = write_config(tmp_path)
     out = tmp_path / "c.zarr"

@@ -17,6 +17,7 @@ import json
 import os
 import socket
 import sys
+import time
 from pathlib import Path
 
 from ._errors import CubeLockedError
@@ -119,7 +120,7 @@ class CubeLock:
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
-                holder = _read(fd)
+                holder = _holder_record(fd)
                 os.close(fd)
                 self._refuse(holder)
             except OSError as exc:
@@ -165,6 +166,25 @@ class CubeLock:
 
     def __exit__(self, *exc) -> None:
         self.release()
+
+
+#: seconds a refused run waits for the lock's holder to write its record (it does just after its flock)
+RECORD_WAIT = 2.0
+
+
+def _holder_record(fd: int) -> dict | None:
+    """The record of the process that holds the flock on ``fd``'s file, for the refusal to name it.
+
+    The holder writes its record just after taking the flock, so a run refused in between reads an empty
+    file, or the record of a dead holder the new one is taking over. Such a record is read again until it
+    names a live process or RECORD_WAIT seconds have passed (then what is there is returned).
+    """
+    deadline = time.monotonic() + RECORD_WAIT
+    while True:
+        holder = _read(fd)
+        if (holder and _alive(holder) is not False) or time.monotonic() >= deadline:
+            return holder
+        time.sleep(0.01)
 
 
 def _read(fd: int) -> dict | None:
