@@ -626,14 +626,13 @@ def open_cube(path: str | Path) -> xr.Dataset:
     return ds
 
 
-def _resolution_line(ds: xr.Dataset, status: np.ndarray, converged: int) -> str:
-    from foilsweep.analysis.cubes import UNDER_RESOLVED_TURNING
+def _resolution_line(ds: xr.Dataset, converged: int) -> str:
+    from foilsweep.analysis.cubes import UNDER_RESOLVED_TURNING, under_resolved
 
     try:
-        turning = np.asarray(ds["max_turning"].values)
+        coarse = int(under_resolved(ds).values.sum())
     except Exception as exc:  # noqa: BLE001 - a damaged chunk: say so, as for status
         return f"  under-resolved: max_turning DAMAGED ({type(exc).__name__}: {exc})"
-    coarse = int(np.count_nonzero((status == CONVERGED) & (turning > UNDER_RESOLVED_TURNING)))
     return (
         f"  under-resolved: {coarse} of {converged} converged points turn more than "
         f"{UNDER_RESOLVED_TURNING:g} rad over one interval (max_turning; docs/sweeps.md)"
@@ -671,7 +670,7 @@ def describe_cube(path: str | Path) -> str:
     if len(failed) > 5:
         lines.append(f"    ... and {len(failed) - 5} more failed points (see the variable `message`)")
     if "max_turning" in ds and status.size:
-        lines.append(_resolution_line(ds, status, counts["converged"]))
+        lines.append(_resolution_line(ds, counts["converged"]))
     checks = "crc32c checksums" if ds.attrs.get("integrity") == INTEGRITY else "no checksums (older cube)"
     lines.append(f"  integrity: {checks}; `foilsweep verify` (or show --verify) reads every chunk")
     others = [v for v in ds.data_vars if v not in ("status", "message")]

@@ -19,7 +19,7 @@ import time
 import numpy as np
 
 from ..errors import ConvergenceError
-from .cube import cube_variables, extra_coords
+from .cube import TIMING, cube_variables, extra_coords
 
 __all__ = ["crashing_point", "expected_amplitude", "synthetic_point"]
 
@@ -73,7 +73,7 @@ def synthetic_point(
     values = {}
     for name, spec in cube_variables(config).items():
         shape = tuple(sizes[d] for d in spec.dims)
-        if spec.dtype == "object" or name in ("status", "wall_time", "cpu_time"):
+        if spec.dtype == "object" or name == "status" or name in TIMING:
             continue
         if spec.dtype == "bool":
             values[name] = np.bool_(B > 1.0)
