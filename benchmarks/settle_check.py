@@ -7,6 +7,11 @@ run are reduced exactly as the sweep reduces them, and their (period, symmetric)
 and P_bar are compared. Prints every point that differs, with the criterion's numbers, and a summary.
 
     python benchmarks/settle_check.py [--points 120] [--jobs 2] [--seed 1] [--json out.json]
+    python benchmarks/settle_check.py --sweeps swim_A=0.6 swim_mu_t=0.4 --points 50   # other sources
+
+``--sweeps NAME=SHARE ...`` draws from those sweeps instead of the default ``SOURCES`` (any sweep of
+``config/sweeps/`` that is not a continuation; a sweep without a ``settle`` key is checked with the default
+tolerances, the ones a ``settle: {}`` would give it).
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 # sweep -> share of the drawn points (non-continuation sweeps of the periodicity, resonance and swimming
@@ -35,12 +41,12 @@ SOURCES = {
 RTOL = 1e-3
 
 
-def draw(total: int, seed: int) -> list[tuple[str, dict]]:
+def draw(total: int, seed: int, sources: dict[str, float] = SOURCES) -> list[tuple[str, dict]]:
     from foilsweep.sweep import expand_grid, load_config
 
     rng = np.random.default_rng(seed)
     out = []
-    for sweep, share in SOURCES.items():
+    for sweep, share in sources.items():
         config = load_config(ROOT / "config" / "sweeps" / f"{sweep}.yaml")
         points = expand_grid(config).points
         count = max(1, round(share * total))
@@ -103,20 +109,40 @@ def _rel(a: float, b: float) -> float:
     return abs(a - b) / max(abs(b), 1e-12)
 
 
+def _sources(parser: argparse.ArgumentParser, items: list[str]) -> dict[str, float]:
+    out = {}
+    for item in items:
+        name, _, share = item.partition("=")
+        path = ROOT / "config" / "sweeps" / f"{name}.yaml"
+        if not path.exists():
+            parser.error(f"--sweeps: no sweep {name!r} ({path} does not exist)")
+        if "continuation" in yaml.safe_load(path.read_text()):
+            parser.error(f"--sweeps: {name!r} is a continuation sweep: a single draw cannot redo its points")
+        try:
+            out[name] = float(share) if share else 1.0 / len(items)
+        except ValueError:
+            parser.error(f"--sweeps: the share of {name!r} must be a number, got {share!r}")
+        if not 0.0 < out[name] <= 1.0:
+            parser.error(f"--sweeps: the share of {name!r} must be in (0, 1], got {share!r}")
+    return out
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--points", type=int, default=120)
     parser.add_argument("--jobs", type=int, default=max(1, min(2, os.cpu_count() or 1)))
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--json", type=Path)
+    parser.add_argument("--sweeps", nargs="+", metavar="NAME=SHARE", help="draw from these sweeps instead")
     args = parser.parse_args(argv)
+    sources = _sources(parser, args.sweeps) if args.sweeps else SOURCES
 
     from foilsweep.sweep.points import warm_up
 
     warm_up({"base": "fixed"})
     warm_up({"base": "free"})
-    jobs = draw(args.points, args.seed)
-    print(f"{len(jobs)} points from {', '.join(SOURCES)}; {args.jobs} processes", flush=True)
+    jobs = draw(args.points, args.seed, sources)
+    print(f"{len(jobs)} points from {', '.join(sources)}; {args.jobs} processes", flush=True)
     start = time.perf_counter()
     rows = []
     with ProcessPoolExecutor(args.jobs) as pool:
@@ -148,7 +174,7 @@ def main(argv=None) -> int:
     print(f"amplitude, -u_bar, P_bar within {RTOL:g} relative: {within} of {len(ok)}")
     worst_settled = max((r["worst_relative"] for r in settled), default=0.0)
     print(f"largest relative difference among settled points: {worst_settled:.2e}")
-    for sweep in SOURCES:
+    for sweep in sources:
         mine = [r for r in ok if r["sweep"] == sweep]
         stopped = [r for r in mine if math.isfinite(r["settled_after"])]
         if mine:

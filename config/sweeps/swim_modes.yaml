@@ -6,7 +6,8 @@ grid:
   B: [0.5, 2.5, 10.0]
   mu_t: [1.0, 10.0, 100.0]
   mu_f: [0.01]
-periods: 300
+periods: 300          # the cap: at mu_f = 0.01 the speed settles over hundreds of periods
+settle: {}            # stop once settled: -u and P drift < 1e-5 a period (docs/settle.md, swimming)
 window: 50
 initial: rest
 store: {shapes: true, tip: false, spectrum: false, phases: 24}

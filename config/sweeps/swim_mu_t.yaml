@@ -6,7 +6,8 @@ grid:
   B: {start: 0.1, stop: 100.0, num: 40, spacing: log}
   mu_t: [0.3, 1.0, 3.0, 5.0, 10.0, 30.0, 100.0]
   mu_f: [0.01]
-periods: 300          # mu_f = 0.01: the speed settles over hundreds of periods (speed_drift says how far)
+periods: 300          # the cap: at mu_f = 0.01 the speed settles over hundreds of periods
+settle: {}            # stop once settled: -u and P drift < 1e-5 a period (docs/settle.md, swimming)
 window: 50
 initial: rest
 store: {shapes: false, tip: false, spectrum: false}
