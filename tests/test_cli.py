@@ -99,8 +99,8 @@ def test_strict_exit_code_and_show(tmp_path, capsys, monkeypatch):
 
 
 def test_no_progress_is_silent_and_summary_brings_back_the_closing_lines(tmp_path, capsys):
-    # the workflow logs a sweep with --no-progress --summary: no progress line, but the counts and the
-    # predicted-beside-measured cost line at the end
+    # --no-progress --summary (how benchmarks/startup.py times a cube job): no progress line, but the counts
+    # and the predicted-beside-measured cost line at the end
     config = write_config(tmp_path)
     base = ["sweep", str(config), "--scheduler", "synchronous", "--no-progress", *HOOK]
     assert main([*base, "--out", str(tmp_path / "quiet.zarr")]) == 0
@@ -109,6 +109,38 @@ def test_no_progress_is_silent_and_summary_brings_back_the_closing_lines(tmp_pat
     err = capsys.readouterr().err
     assert "sweep cli: 4 points, 4 converged, 0 failed" in err and "cost: predicted" in err
     assert "\r" not in err  # no progress line
+
+
+def test_progress_every_sets_how_often_a_log_gets_a_progress_line(tmp_path, capsys):
+    # the workflow's cube jobs log with --progress-every 60: on a stream that is no terminal the line is
+    # printed as a new line at most that often, plus the first and the last, and the summary still closes
+    config = write_config(tmp_path)
+    base = ["sweep", str(config), "--scheduler", "synchronous", *HOOK]
+
+    def progress_lines(err):
+        return [line for line in err.splitlines() if line.startswith("[")]
+
+    assert main([*base, "--progress-every", "1e-9", "--out", str(tmp_path / "often.zarr")]) == 0
+    err = capsys.readouterr().err
+    lines = progress_lines(err)
+    assert len(lines) == 5  # 0/4, then after each of the 4 points
+    assert lines[0].split("]")[1].startswith(" 0/4 done") and lines[-1].split("]")[1].startswith(" 4/4 done")
+    assert "sweep cli: 4 points, 4 converged, 0 failed" in err and "\r" not in err
+    assert main([*base, "--progress-every", "3600", "--out", str(tmp_path / "rarely.zarr")]) == 0
+    assert len(progress_lines(capsys.readouterr().err)) == 2  # the first and the last only
+
+
+@pytest.mark.parametrize("value", ["0", "-5", "inf", "nan", "soon"])
+def test_progress_every_refuses_what_is_not_a_positive_number_of_seconds(tmp_path, capsys, value):
+    out = tmp_path / "c.zarr"
+    with pytest.raises(SystemExit) as exc:
+        main(["sweep", str(write_config(tmp_path)), "--out", str(out), "--progress-every", value, *HOOK])
+    assert exc.value.code == 2
+    assert "argument --progress-every: must be a" in capsys.readouterr().err
+    assert not out.exists()
+    with pytest.raises(ValueError, match="progress_every must be a positive number of seconds"):
+        run_sweep(CONFIG, out=out, scheduler="synchronous", progress_every=0, point_function=synthetic_point)
+    assert not out.exists()
 
 
 def test_mismatched_config_is_refused_on_the_command_line(tmp_path, capsys):

@@ -19,7 +19,8 @@ rule sweep_config:
 
 rule cube:
     """Run one sweep into its cube. The sweep writes into a partial cube named by the config's hash, outside
-    snakemake's outputs, so an interrupted run resumes; the finished cube is moved into place."""
+    snakemake's outputs, so an interrupted run resumes; the finished cube is moved into place. Its log gets a
+    progress line (points done, failed, rate, ETA) once a minute and the closing summary."""
     input:
         config=paths.sweep_config("{sweep}"),
     output:
@@ -46,6 +47,6 @@ rule cube:
         fingerprint=$(sha256sum {input.config} | cut -c1-16)
         partial={params.partial}/{wildcards.sweep}-$fingerprint.zarr
         {params.python} -m foilsweep.cli sweep {input.config} --out $partial {params.execution} \
-            --no-progress --summary > {log} 2>&1
+            --progress-every 60 > {log} 2>&1
         mv $partial {output}
         """

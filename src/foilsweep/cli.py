@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import math
 import os
 import sys
 from collections.abc import Sequence
@@ -73,6 +74,14 @@ def _parser() -> argparse.ArgumentParser:
     )
     sweep.add_argument("--no-progress", action="store_true", help="no progress line or summary")
     sweep.add_argument(
+        "--progress-every",
+        type=_positive_seconds,
+        default=10.0,
+        metavar="SECONDS",
+        help="where stderr is not a terminal (a log), print the progress line at most every SECONDS "
+        "(default 10; the workflow's cube jobs: 60)",
+    )
+    sweep.add_argument(
         "--summary",
         action="store_true",
         help="with --no-progress: still print the closing summary (counts, predicted vs measured cost)",
@@ -95,6 +104,16 @@ def _parser() -> argparse.ArgumentParser:
     validate = sub.add_parser("validate", help="check sweep configs and list every problem")
     validate.add_argument("configs", nargs="+", help="YAML configs")
     return parser
+
+
+def _positive_seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number of seconds, got {text!r}") from None
+    if not 0 < value < math.inf:
+        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, got {text!r}")
+    return value
 
 
 def _load_hook(spec: str):
@@ -174,6 +193,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             strict=args.strict,
             progress=not args.no_progress,
             summary=True if args.summary else None,
+            progress_every=args.progress_every,
             retry_failed=args.retry_failed,
             point_function=_load_hook(args.point_function) if args.point_function else None,
             executor=_executor(args),

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import contextlib
 import datetime as _dt
+import math
+import numbers
 import operator
 import os
 import sys
@@ -371,6 +373,7 @@ def run_sweep(
     point_function: PointFunction | None = None,
     executor: Executor | None = None,
     summary: bool | None = None,
+    progress_every: float = 10.0,
 ) -> Path:
     """Run (or resume) a sweep and return the path of its cube.
 
@@ -394,7 +397,11 @@ def run_sweep(
         Draw the progress line and the final summary on stderr.
     summary
         Print the closing summary (counts, predicted beside measured cost, the first failures) on stderr;
-        default: as ``progress``. ``progress=False, summary=True`` suits a log file (the workflow's).
+        default: as ``progress``.
+    progress_every
+        Where stderr is not a terminal (a log file, CI), the progress line is printed as a new line at most
+        every this many seconds (and at the end) instead of being redrawn; the workflow's cube jobs log one
+        a minute. A positive number of seconds.
     retry_failed
         Run the cube's failed points again (e.g. after a solver fix or a lost worker), not only pending ones.
     client
@@ -421,12 +428,26 @@ def run_sweep(
         metadata are damaged (damaged points are recomputed, not raised).
     FailedPointsError
         With ``strict=True``, if points failed (the cube is complete and consolidated all the same).
+    ValueError
+        If ``progress_every`` is not a positive number (nothing is written).
     """
+    if (
+        isinstance(progress_every, bool)
+        or not isinstance(progress_every, numbers.Real)
+        or not (0 < progress_every < math.inf)
+    ):
+        raise ValueError(f"progress_every must be a positive number of seconds, got {progress_every!r}")
     config = _as_config(config)
     grid = expand_grid(config)
     executor = executor or Executor(workers=workers, scheduler=scheduler, client=client)
     options = RunOptions(
-        overwrite, retry_failed, strict, progress, point_function, progress if summary is None else summary
+        overwrite,
+        retry_failed,
+        strict,
+        progress,
+        point_function,
+        progress if summary is None else summary,
+        float(progress_every),
     )
     out = Path(out) if out is not None else default_out(config)
     with CubeLock(out) as lock:
@@ -451,6 +472,7 @@ class RunOptions:
     progress: bool = True
     point_function: PointFunction | None = None
     summary: bool = True
+    progress_every: float = 10.0
 
 
 @dataclass
@@ -513,7 +535,8 @@ def _run_points(client, decision: Decision, config: dict, options: RunOptions, t
         records = _run_distributed(client, pf, grid, config, status, writer)
     # Started once the cluster is up, so that the rate and ETA measure points, not start-up.
     failed = int(np.count_nonzero(status == FAILED))
-    bar = Progress(grid.size, skipped=decision.finished, failed=failed, enabled=options.progress)
+    every = options.progress_every
+    bar = Progress(grid.size, skipped=decision.finished, failed=failed, enabled=options.progress, every=every)
     try:
         for record in records:  # each point is already in the cube
             tally.add(record)
