@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import zarr
 
 import foilsweep
 from foilsweep.sweep import open_cube, plan_sweep, run_sweep
@@ -18,6 +19,7 @@ from foilsweep.sweep.cube import describe_cube
 from foilsweep.sweep.grid import expand_grid
 from foilsweep.sweep.points import settle_options, simulate_arguments
 from foilsweep.sweep.reduce import reduce_trajectory
+from foilsweep.sweep.resume import ConfigMismatchError
 from foilsweep.sweep.standin import synthetic_point
 
 FIXTURES = Path(__file__).parent / "fixtures"
@@ -38,6 +40,47 @@ def test_every_shipped_config_keeps_mains_fingerprint():
     for path, fingerprint in stored.items():
         assert config_fingerprint(load_config(ROOT / path)) == fingerprint, path
         assert "pitch" not in expand_grid(load_config(ROOT / path)).dims
+
+
+def test_a_log_axis_fingerprint_does_not_see_the_last_bits_numpy_computes_it_with(monkeypatch):
+    # numpy's log10 / power give log-spaced values whose last bits depend on the CPU and the numpy version;
+    # the fingerprint must not: a cube would be refused on resume on another machine. Linear ranges and
+    # lists are plain arithmetic and stay exact.
+    import foilsweep.sweep.fingerprint as fingerprint_module
+
+    exact = fingerprint_module._axis_values
+    log_axis = {"start": 0.1, "stop": 100.0, "num": 40, "spacing": "log"}
+    log_config = normalize_config({**TINY, "grid": {**TINY["grid"], "B": log_axis}})
+    linear_config = normalize_config(
+        {**TINY, "grid": {**TINY["grid"], "B": {"start": 0.3, "stop": 0.62, "num": 321}}}
+    )
+    before = {"log": config_fingerprint(log_config), "linear": config_fingerprint(linear_config)}
+
+    def nudged(spec, direction):  # one ulp off on the computed ranges only (a list is parsed exactly)
+        values = exact(spec)
+        return np.nextafter(values, direction) if isinstance(spec, dict) and spec["num"] > 1 else values
+
+    for direction in (np.inf, -np.inf):
+        monkeypatch.setattr(fingerprint_module, "_axis_values", lambda spec, d=direction: nudged(spec, d))
+        assert config_fingerprint(log_config) == before["log"]
+        assert config_fingerprint(linear_config) != before["linear"]  # exact there: one ulp shows
+
+
+def test_a_cube_under_an_older_fingerprint_of_the_same_content_resumes(tmp_path):
+    # what a cube made by an older foilsweep (or on another machine) holds: the same config, another hash
+    config = {**TINY, "grid": {"A": [0.1], "B": {"start": 0.5, "stop": 2.0, "num": 3, "spacing": "log"},
+                               "mu_t": [1.0]}}  # fmt: skip
+    out = tmp_path / "c.zarr"
+    run_sweep(config, out=out, scheduler="synchronous", progress=False, point_function=synthetic_point)
+    group = zarr.open_group(str(out), mode="r+")
+    group.attrs["config_fingerprint"] = "0123456789abcdef"
+    zarr.consolidate_metadata(str(out))
+    plan = plan_sweep(config, out=out)
+    assert plan["state"].startswith("resume") and plan["simulations"] == 0, plan
+    # a real difference is still refused, and named
+    with pytest.raises(ConfigMismatchError, match="periods"):
+        run_sweep({**config, "periods": 3}, out=out, scheduler="synchronous", progress=False,
+                  point_function=synthetic_point)  # fmt: skip
 
 
 def test_keys_at_their_default_stay_out_of_the_fingerprint():

@@ -410,7 +410,9 @@ def test_a_million_point_grid_plans_and_writes_its_template_in_seconds(tmp_path)
         line.split() for line in done.stdout.splitlines() if line.split()[0] in ("seconds", "megabytes")
     )
     assert "1000000 points" in done.stdout
-    assert float(numbers["seconds"]) < 10 and float(numbers["megabytes"]) < 1024
+    # "in seconds", not minutes: a per-point Python cost would take minutes at 1e6 points. 30 s, not 10: it
+    # took 11 s once with four jobs on the 2 cores (a CI rehearsal beside tests and a sweep)
+    assert float(numbers["seconds"]) < 30 and float(numbers["megabytes"]) < 1024
     assert open_cube(tmp_path / "big.zarr").status.shape == (100, 100, 100)
 
 

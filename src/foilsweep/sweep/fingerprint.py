@@ -67,10 +67,26 @@ def _content(config: dict) -> dict:
         # Compare what is simulated, not how it was written: [1, 2] and {start: 1, stop: 2, num: 2} agree.
         out["grid"] = {
             # In the order written, as before axes were sorted: the fingerprints of existing cubes stand.
-            k: v if v == "same" else [float(x) for x in _axis_values(v)]
+            k: v if v == "same" else _hashed_values(v)
             for k, v in out["grid"].items()
         }
     return out
+
+
+#: significant digits at which a log-spaced axis's values are compared and hashed (see _hashed_values)
+LOG_AXIS_DIGITS = 10
+
+
+def _hashed_values(spec) -> list[float]:
+    """An axis's values as the fingerprint sees them. A log-spaced range is computed by numpy's log10 and
+    power, whose last bits depend on the CPU and the numpy version (its SIMD code): the same config gave
+    other fingerprints on another machine, and its cube was refused on resume. Those values are taken at
+    ``LOG_AXIS_DIGITS`` significant digits; lists and linear ranges (plain arithmetic) stay exact, so their
+    fingerprints are those of earlier versions."""
+    values = [float(x) for x in _axis_values(spec)]
+    if isinstance(spec, dict) and spec.get("spacing", "linear") == "log":
+        return [float(f"{x:.{LOG_AXIS_DIGITS}g}") for x in values]
+    return values
 
 
 def _canonical(config: dict) -> str:

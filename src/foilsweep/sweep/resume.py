@@ -115,7 +115,11 @@ def decide(
     attrs = read_attrs(out)
     if attrs.get("config_fingerprint") != config_fingerprint(config):
         stored = json.loads(attrs.get("config", "{}"))
-        raise ConfigMismatchError(out, config_differences(stored, config) or ["(package defaults)"])
+        differences = config_differences(stored, config) if stored else ["(no stored config)"]
+        if differences:
+            raise ConfigMismatchError(out, differences)
+        # The same content under another fingerprint: one computed before log-spaced axes were hashed at
+        # fingerprint.LOG_AXIS_DIGITS (its last bits came from that machine's numpy). The cube resumes.
     import zarr
 
     shape = tuple(zarr.open_array(str(out / "status"), mode="r").shape)  # metadata: works if damaged
