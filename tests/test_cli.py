@@ -128,6 +128,11 @@ def test_progress_every_sets_how_often_a_log_gets_a_progress_line(tmp_path, caps
     assert "sweep cli: 4 points, 4 converged, 0 failed" in err and "\r" not in err
     assert main([*base, "--progress-every", "3600", "--out", str(tmp_path / "rarely.zarr")]) == 0
     assert len(progress_lines(capsys.readouterr().err)) == 2  # the first and the last only
+    # the command's default is the sweep layer's (written out in the CLI so that it imports nothing)
+    from foilsweep.cli import _parser
+    from foilsweep.sweep.progress import EVERY
+
+    assert _parser().parse_args(["sweep", str(config)]).progress_every == EVERY
 
 
 @pytest.mark.parametrize("value", ["0", "-5", "inf", "nan", "soon"])

@@ -76,7 +76,7 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument(
         "--progress-every",
         type=_positive_seconds,
-        default=10.0,
+        default=10.0,  # foilsweep.sweep.progress.EVERY, written out: importing foilsweep.sweep here is slow
         metavar="SECONDS",
         help="where stderr is not a terminal (a log), print the progress line at most every SECONDS "
         "(default 10; the workflow's cube jobs: 60)",

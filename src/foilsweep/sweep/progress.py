@@ -6,7 +6,10 @@ import sys
 import time
 from typing import TextIO
 
-__all__ = ["Progress", "format_duration"]
+__all__ = ["EVERY", "Progress", "format_duration"]
+
+#: seconds between progress lines where the stream is not a terminal (``foilsweep sweep --progress-every``)
+EVERY = 10.0
 
 
 def format_duration(seconds: float) -> str:
@@ -32,7 +35,7 @@ class Progress:
         failed: int = 0,
         enabled: bool = True,
         stream: TextIO | None = None,
-        every: float = 10.0,
+        every: float = EVERY,
         width: int = 24,
     ):
         self.total, self.done, self.failed = total, skipped, failed

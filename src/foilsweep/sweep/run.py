@@ -34,7 +34,7 @@ from .cube import (
 from .executor import Executor, LocalThreads
 from .lock import CubeLock
 from .points import PointFunction, decode_state, run_link, run_single, simulate_point, warm_up
-from .progress import Progress, format_duration
+from .progress import EVERY, Progress, format_duration
 from .resume import RESUME, ConfigMismatchError, Decision, decide, prepare
 from .size import check_fits
 
@@ -373,7 +373,7 @@ def run_sweep(
     point_function: PointFunction | None = None,
     executor: Executor | None = None,
     summary: bool | None = None,
-    progress_every: float = 10.0,
+    progress_every: float = EVERY,
 ) -> Path:
     """Run (or resume) a sweep and return the path of its cube.
 
@@ -472,7 +472,7 @@ class RunOptions:
     progress: bool = True
     point_function: PointFunction | None = None
     summary: bool = True
-    progress_every: float = 10.0
+    progress_every: float = EVERY
 
 
 @dataclass
