@@ -159,12 +159,14 @@ def test_a_failing_reduction_is_recorded_as_such(tmp_path, monkeypatch):
     assert "ValueError: window too short" in message
 
 
-def test_a_worker_dying_under_a_point_fails_that_point_only(tmp_path):
+def test_a_worker_dying_under_a_point_fails_that_point_only(tmp_path, monkeypatch):
     import dask
     import distributed
 
     from foilsweep.sweep.standin import crashing_point
 
+    log = tmp_path / "calls"
+    monkeypatch.setenv("FOILSWEEP_STANDIN_LOG", str(log))  # the workers inherit it
     config = {**CONFIG, "grid": {"A": [0.1], "B": [0.5, 1.0, 2.0], "mu_t": [1.0]}}
     # one task at a time per worker (as run_sweep's own clusters do), one retry: the crasher dies alone
     settings = {"distributed.scheduler.allowed-failures": 1, "distributed.scheduler.worker-saturation": 1.0}
@@ -181,6 +183,11 @@ def test_a_worker_dying_under_a_point_fails_that_point_only(tmp_path):
     ds = open_cube(out).load().sel(A=0.1, mu_t=1.0)
     np.testing.assert_array_equal(ds.status.values, [1, 1, 2])
     assert "KilledWorker" in str(ds.message.sel(B=2.0).values)
+    # Each finished point ran once: the worker that dies under B = 2 may still hold B = 1's result, and
+    # fetching it from there made the scheduler run B = 1 again (or, under load, hang; see run.py).
+    calls = [float(line.split()[1]) for line in log.read_text().splitlines()]
+    assert sorted(calls) == [0.5, 1.0], calls
+    assert float(ds.wall_time.sel(B=1.0)) > 0 and ds.message.sel(B=1.0).item() == ""
 
 
 def test_a_one_period_window_skips_only_the_periodicity_test(tmp_path):

@@ -535,6 +535,24 @@ class CubeWriter:
             record = {**record, "status": FAILED, "message": message}
         return {k: v for k, v in record.items() if k != "values"}
 
+    def read_record(self, index: tuple[int, ...], label: str) -> dict:
+        """The record of a point written by a worker, read back from the cube as :meth:`write_record`
+        returned it there: status, message and the measured times (``seconds``, ``cpu_seconds``)."""
+        arrays = self._open()
+        at = tuple(index)
+
+        def value(name: str, default):
+            return arrays[name][at] if name in arrays else default
+
+        return {
+            "index": tuple(index),
+            "label": label,
+            "status": int(arrays["status"][at]),
+            "message": str(value("message", "")),
+            "seconds": float(value("wall_time", 0.0)),
+            "cpu_seconds": float(value("cpu_time", 0.0)),
+        }
+
 
 def read_status(path: str | Path) -> np.ndarray:
     """The status array of a cube (0 pending, 1 converged, 2 failed), read without consolidated metadata.

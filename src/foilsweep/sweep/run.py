@@ -330,13 +330,27 @@ def _run_distributed(client, pf: PointFunction, grid: Grid, config: dict, status
     limit = max(256, 8 * len(client.scheduler_info().get("workers", {}) or [1]))
 
     def drain(until: int):
+        # A finished point's record is read back from the cube, where its worker wrote it, and never
+        # fetched from that worker: a worker that dies holding the result (e.g. under the next point) makes
+        # the scheduler recompute the finished point for the waiting client, and under load that fetch
+        # was seen to hang for good. An erred point's exception (KilledWorker among them) is held by the
+        # scheduler, not by a worker.
         while len(futures) > until:
             future = next(done)
             point = futures.pop(future)
-            try:
-                result = future.result()
-            except Exception as exc:  # noqa: BLE001 - e.g. a worker that died under the point
-                result = writer.write_record(_failed_record(point, f"{type(exc).__name__}: {exc}"))
+            if future.status in ("error", "cancelled"):
+                try:
+                    exc = future.exception()
+                    message = f"{type(exc).__name__}: {exc}"
+                except Exception as error:  # noqa: BLE001 - cancelled, or the scheduler went away
+                    message = f"{type(error).__name__}: {error}"
+                result = writer.write_record(_failed_record(point, message))
+            else:  # finished (and perhaps lost with its worker since: the cube has the record)
+                result = writer.read_record(point.index, point.label())
+                if result["status"] == PENDING:  # cannot happen unless the store lost the write
+                    result = writer.write_record(
+                        _failed_record(point, "the point finished but its record is not in the cube")
+                    )
             future.release()
             yield result
 
