@@ -29,7 +29,7 @@ cost:
 
 slurm:
   mem_mb_per_worker: 1000
-  runtime_margin: 2.0
+  runtime_margin: 4.0    # the cost table is measured on one machine whose own speed drifts 2.6x; a slower node needs cost.scale too
   min_runtime: 10
 
 profiles:

@@ -127,14 +127,14 @@ properties:
     description: Resources the SLURM profile requests per sweep job.
     type: object
     additionalProperties: false
-    default: {mem_mb_per_worker: 1000, runtime_margin: 2.0, min_runtime: 10}
+    default: {mem_mb_per_worker: 1000, runtime_margin: 4.0, min_runtime: 10}
     properties:
       mem_mb_per_worker: {type: integer, minimum: 100, default: 1000}
       runtime_margin:
         description: Requested runtime = margin x estimated wall time (at least min_runtime minutes).
         type: number
         minimum: 1
-        default: 2.0
+        default: 4.0
       min_runtime: {type: integer, minimum: 1, default: 10}
 $defs:
   profile:
