@@ -545,7 +545,7 @@ class CubeWriter:
             return arrays[name][at] if name in arrays else default
 
         return {
-            "index": tuple(index),
+            "index": at,
             "label": label,
             "status": int(arrays["status"][at]),
             "message": str(value("message", "")),
