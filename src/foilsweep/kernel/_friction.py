@@ -12,21 +12,16 @@ the component along it. Then, with m0 = |u0|_ε, m1 = |u1|_ε,
 
 Everything is evaluated without cancellation: (m1 - m0)/|w| = (p0 + p1)/(m0 + m1); L/|w| through log1p of
 an increment computed in closed form; p + m (or its conjugate (c^2 + ε^2)/(m - p)) picked by sign. One
-logarithm per interval, node magnitudes reused. The limits are handled exactly: w = 0 (constant velocity),
+logarithm and three divisions per interval (four on the conjugate branch), node magnitudes reused: with
+q = d/(p0 + m0) (d = 1 + g; the other sign's branch is its mirror) the increment is x = |w| q and
+L/|w| = log1p(x)/|w|, and 1/|w| is formed once for ŵ as well (the residual evaluates this on every
+interval, and divisions were most of its cost). The limits are handled exactly: w = 0 (constant velocity),
 a velocity line through zero (c = 0, where the L term carries no weight), and an interval at rest (ε = 0).
 """
 
 import math
 
 from numba import njit
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _log1p_ratio(x):
-    # log1p(x)/x, accurate as x -> 0
-    if x < 1e-8:
-        return 1.0 - 0.5 * x
-    return math.log1p(x) / x
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -45,8 +40,9 @@ def unit_velocity_mean(a0, b0, m0, a1, b1, m1, eps2):
     if w2 == 0.0:
         return a0 / m0, b0 / m0
     w = math.sqrt(w2)
-    ex = wx / w
-    ey = wy / w
+    iw = 1.0 / w
+    ex = wx * iw
+    ey = wy * iw
     p0 = ex * a0 + ey * b0
     p1 = ex * a1 + ey * b1
     c = ex * b0 - ey * a0
@@ -61,6 +57,8 @@ def unit_velocity_mean(a0, b0, m0, a1, b1, m1, eps2):
             base = m1 - p1 if p1 <= 0.0 else k2 / (m1 + p1)
             d = 1.0 - g
         if base > 0.0:
-            x = w * d / base
-            lw = d / base * _log1p_ratio(x)
+            q = d / base
+            x = w * q
+            # L/|w| = log1p(x)/|w| = q log1p(x)/x; the series of log1p(x)/x where x is tiny
+            lw = q * (1.0 - 0.5 * x) if x < 1e-8 else math.log1p(x) * iw
     return -c * ey * lw + ex * g, c * ex * lw + ey * g

@@ -45,6 +45,23 @@ P_B, P_MUT, P_MUF, P_EPS2, P_H, P_CV, P_CA, P_YLE, P_X0, P_THLE, P_THLE_T, P_PIN
 N_PRM = 12
 
 
+#: largest turn of the tangent over one interval (rad) done by rotation; larger turns (a foil whipping over
+#: at small B) take cos and sin of theta itself
+ROTATE_MAX = 0.25
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _cos_minus_one_sin(d):
+    """(cos d - 1, sin d) for |d| <= ROTATE_MAX by their Taylor series, truncated where the next term is
+    below 1e-17 relative (d^14/14! and d^13/13! at |d| = 1/4)."""
+    t = d * d
+    cm1 = t * (-1.0 / 2.0 + t * (1.0 / 24.0 + t * (-1.0 / 720.0 + t * (1.0 / 40320.0 + t * (
+        -1.0 / 3628800.0 + t * (1.0 / 479001600.0))))))  # fmt: skip
+    sd = d * (1.0 + t * (-1.0 / 6.0 + t * (1.0 / 120.0 + t * (-1.0 / 5040.0 + t * (1.0 / 362880.0 + t * (
+        -1.0 / 39916800.0))))))  # fmt: skip
+    return cm1, sd
+
+
 @njit(cache=True, nogil=True)
 def shape(z, free, prm, wk):
     """Fill kappa, theta, cos, sin, x, y rows of ``wk`` from the unknowns ``z``."""
@@ -83,9 +100,16 @@ def _shape_from(z, free, prm, wk, j0):
     xx = wk[X, j0 - 1]
     yy = wk[Y, j0 - 1]
     for j in range(j0, n + 1):
-        th += 0.5 * h * (kap[j - 1] + kap[j])
-        c = math.cos(th)
-        s = math.sin(th)
+        dth = 0.5 * h * (kap[j - 1] + kap[j])
+        th += dth
+        if abs(dth) <= ROTATE_MAX:
+            # the tangent turned by dth: rotate it (a short series; no cos/sin call on the node chain)
+            cm1, sd = _cos_minus_one_sin(dth)
+            c = c_prev + (c_prev * cm1 - s_prev * sd)
+            s = s_prev + (s_prev * cm1 + c_prev * sd)
+        else:
+            c = math.cos(th)
+            s = math.sin(th)
         xx += 0.5 * h * (c_prev + c)
         yy += 0.5 * h * (s_prev + s)
         wk[THETA, j] = th
