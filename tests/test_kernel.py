@@ -173,6 +173,41 @@ def test_compiled_residual_of_a_pitched_or_pinned_edge_matches_naive_to_roundoff
         assert np.array_equal(F_full, F_part)
 
 
+@pytest.mark.parametrize("scale", [1e-3, 1.0, 10.0, 60.0])
+def test_the_rotated_tangent_is_cos_and_sin_of_theta(scale):
+    # the shape turns its tangent node by node by a short series (turns up to ROTATE_MAX) and takes cos and
+    # sin of theta for larger ones (scale 10 and 60 on 64 intervals turn 0.2-2 rad an interval): either way
+    # it is cos/sin(theta) to round-off accumulated over the nodes
+    n = 64
+    worst = 0.0
+    for trial in range(200):
+        z = scale * RNG.standard_normal(n)
+        wk = np.zeros((r.N_ROWS, n + 1))
+        prm = np.zeros(r.N_PRM)
+        prm[r.P_H] = 1.0 / n
+        if trial % 2:  # a pitched clamp starts at an angle
+            prm[r.P_THLE] = RNG.uniform(-1.0, 1.0)
+        r.shape(z, False, prm, wk)
+        theta = wk[r.THETA]
+        error = max(np.max(np.abs(wk[r.COS] - np.cos(theta))), np.max(np.abs(wk[r.SIN] - np.sin(theta))))
+        worst = max(worst, error)
+        # the positions are the trapezoidal integral of that tangent
+        trapezoid = 0.5 / n * (np.cos(theta[1:]) + np.cos(theta[:-1]))
+        np.testing.assert_allclose(np.diff(wk[r.X]), trapezoid, atol=1e-15)
+    assert worst < 5e-14, worst
+
+
+def test_the_turn_series_is_cos_minus_one_and_sin_to_an_ulp():
+    turn = r.ROTATE_MAX
+    d = np.concatenate([np.linspace(-turn, turn, 4001), np.geomspace(1e-12, turn, 400)])
+    d = d[d != 0.0]
+    got = np.array([r._cos_minus_one_sin(x) for x in d])
+    cm1 = -2.0 * np.sin(0.5 * d) ** 2  # cos d - 1 without cancellation
+    assert np.max(np.abs(got[:, 0] - cm1) / np.abs(cm1)) < 4.5e-16
+    assert np.max(np.abs(got[:, 1] - np.sin(d)) / np.abs(np.sin(d))) < 2.3e-16
+    assert r._cos_minus_one_sin(0.0) == (0.0, 0.0)
+
+
 def test_bdf_weights_are_second_order():
     # independent of the kernel: the formulas the kernel is matched against have the claimed order
     errs_v, errs_a = [], []

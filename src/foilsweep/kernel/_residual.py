@@ -122,6 +122,20 @@ def _shape_from(z, free, prm, wk, j0):
 
 
 @njit(cache=True, nogil=True)
+def dissipation_density(prm, wk):
+    """Fill the DISS row, the friction's dissipation per unit length (mu_t u_n^2 + mu_f u_s^2)/|u|_eps, from
+    the node fields ``evaluate`` left in ``wk``. Only an accepted step's is needed, so it is not part of every
+    evaluation (a division per node, about 5 % of one)."""
+    mut = prm[P_MUT]
+    muf = prm[P_MUF]
+    for j in range(wk.shape[1]):
+        us = wk[US, j]
+        un = wk[UN, j]
+        m = wk[UM, j]
+        wk[DISS, j] = (mut * un * un + muf * us * us) / m if m > 0.0 else 0.0
+
+
+@njit(cache=True, nogil=True)
 def evaluate(z, free, prm, rhs, wk, F):
     """Evaluate the step residual ``F`` at unknowns ``z``; fills every row of ``wk`` on the way.
 
@@ -163,7 +177,6 @@ def evaluate_from(z, free, prm, rhs, wk, F, j0):
         wk[AN, j] = -ax * s + ay * c
         m = math.sqrt(us * us + un * un + eps2)
         wk[UM, j] = m
-        wk[DISS, j] = (mut * un * un + muf * us * us) / m if m > 0.0 else 0.0
     kap = wk[KAPPA]
     friction = mut != 0.0 or muf != 0.0
     # backward sweep from the free end: T, G = B kappa_s, kappa_new

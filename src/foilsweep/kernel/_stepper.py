@@ -53,6 +53,7 @@ from ._residual import (
     VY,
     X,
     Y,
+    dissipation_density,
     evaluate,
 )
 
@@ -151,6 +152,7 @@ def _accumulate(acc, wk, g0, h, hn, eps, mu_t, mu_f, prm):
     """Input work and dissipation (trapezoid in time over every (sub)step), regularisation count."""
     n = wk.shape[1] - 1
     power = input_power(wk, g0, prm)
+    dissipation_density(prm, wk)
     diss = _trapz(wk[DISS], h)
     if acc[A_HAVE_PREV] != 0.0:
         acc[A_WORK] += 0.5 * hn * (acc[A_PREV_POWER] + power)
