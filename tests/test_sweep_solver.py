@@ -159,6 +159,35 @@ def test_a_failing_reduction_is_recorded_as_such(tmp_path, monkeypatch):
     assert "ValueError: window too short" in message
 
 
+def test_a_state_the_grid_cannot_represent_is_recorded_failed_not_converged(tmp_path, monkeypatch):
+    # a "converged" solve of a foil that turns more than pi over one interval (the whip regime at tiny B
+    # once produced max_turning 1e22 and mean power 4e66) must not be stored as a result
+    import foilsweep.sweep.reduce as reduce_module
+    from foilsweep.sweep.points import UNREPRESENTABLE_TURNING
+
+    real = reduce_module.reduce_trajectory
+    turning = {"value": None}
+
+    def exploded(ds, config):
+        values = real(ds, config)
+        if turning["value"] is not None:
+            values["max_turning"] = turning["value"]
+        return values
+
+    monkeypatch.setattr(reduce_module, "reduce_trajectory", exploded)
+    config = {**CONFIG, "grid": {"A": [0.1], "B": [1.0], "mu_t": [1.0]}}
+    for value, status in ((None, 1), (0.9 * UNREPRESENTABLE_TURNING, 1), (2.3e22, 2)):
+        turning["value"] = value
+        out = tmp_path / f"c{status}{value}.zarr"
+        ds = open_cube(run_sweep(config, out=out, scheduler="synchronous", progress=False))
+        assert int(ds.status.squeeze()) == status, value
+        if status == 2:
+            message = str(ds.message.values.squeeze())
+            assert message.startswith("ReductionError: the simulation converged to a state its grid cannot")
+            assert "2.3e+22 rad" in message and f"n = {CONFIG['numerics']['n']}" in message
+            assert np.isnan(float(ds.amplitude.squeeze()))  # nothing of it stored
+
+
 def test_a_worker_dying_under_a_point_fails_that_point_only(tmp_path, monkeypatch):
     import dask
     import distributed

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import time
 import traceback
 from collections.abc import Callable
@@ -38,6 +39,15 @@ PointFunction = Callable[[dict, dict, Any], tuple[dict, Any]]
 
 class ReductionError(RuntimeError):
     """The trajectory was computed but reducing it to the cube's variables failed."""
+
+
+#: turning over one grid interval (rad, the cube's ``max_turning``) beyond which a converged point is
+#: recorded as failed: the discrete curve then folds back within one interval, so no value computed from it
+#: means anything (the paper gallery of da3acde held two such "converged" points in resonance_A, at mu =
+#: 0.1 and A = 0.5, B = 0.136 and A = 0.07, B = 0.0058: max_turning 6e30 and 3e37, mean powers 5e91 and
+#: -4e109). Resolved states turn 0.01-0.06 rad; the under-resolved ones that still carry a trend, 0.2-2
+#: (docs/sweeps.md, "Is a point resolved?").
+UNREPRESENTABLE_TURNING = math.pi
 
 
 def _initial_state(config: dict, A: float, B: float, n: int) -> dict:
@@ -111,6 +121,13 @@ def simulate_point(parameters: dict, config: dict, restart: RestartState | None 
         raise ReductionError(
             f"the simulation converged but its reduction failed: {_failure_message(exc)}"
         ) from exc
+    turning = float(values.get("max_turning", math.nan))
+    if turning > UNREPRESENTABLE_TURNING:
+        raise ReductionError(
+            f"the simulation converged to a state its grid cannot represent: it turns {turning:.3g} rad over "
+            f"one of its n = {config['numerics']['n']} intervals in the analysed window (more than pi, so "
+            "the curve folds back within an interval); its values would be meaningless"
+        )
     dynamics = config.get("dynamics", {})
     if dynamics.get("floquet"):
         values.update(floquet_values(ds, config, int(values["period"])))
