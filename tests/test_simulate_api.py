@@ -170,6 +170,25 @@ def test_a_start_that_sticks_at_once_converges_and_balances_energy():
     assert abs(work - stored - float(b.dissipation - a.dissipation)) < 0.02 * abs(work)
 
 
+def test_a_solve_that_passes_the_step_test_far_from_a_root_is_not_accepted():
+    # The step test is relative to the distance from the predictor, so an iterate that wandered far off can
+    # pass it. The stiff start of a pinned free foil at mu_t = 1e4 (n = 32, 200 steps a period) did: its
+    # first step was accepted with a scaled residual of 1e10 and the base was at x0 = -1e13 by step 17.
+    # The residual limit sends that step to substeps, which solve it; the run then stays physical.
+    from foilsweep.kernel._broyden import RESIDUAL_LIMIT
+
+    ds = foilsweep.simulate(A=0.1, B=1.0, mu_t=1e4, mu_f=0.01, base="free", leading_edge="pinned", n=32,
+                            steps_per_period=200, periods=2, save_every=1)  # fmt: skip
+    assert float(ds.residual[1:].max()) <= RESIDUAL_LIMIT
+    assert int(ds.substeps.sum()) >= 1
+    assert float(np.abs(ds.x.isel(s=0)).max()) < 10.0  # the base crawls a few lengths, it does not fly off
+    # the same run at the paper's numerics, which never needed the limit, is where this one is
+    fine = foilsweep.simulate(A=0.1, B=1.0, mu_t=1e4, mu_f=0.01, base="free", leading_edge="pinned",
+                              periods=2)  # fmt: skip
+    x0, x0_fine = float(ds.x.isel(s=0, t=-1)), float(fine.x.isel(s=0, t=-1))
+    assert abs(x0 - x0_fine) < 0.05 * abs(x0_fine)
+
+
 def test_violent_small_B_free_run_converges():
     # A = 0.1, B = 0.1, mu_t = 0.3 whips (curvature ~ 40 on 32 intervals); it stalled at t = 7.97 before the
     # damped Newton; the motion is not resolved at this n (energy budget off), but every step must converge

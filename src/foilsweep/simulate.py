@@ -14,7 +14,7 @@ from threadpoolctl import threadpool_limits
 from . import parameters
 from .errors import ConvergenceError
 from .kernel import _stepper as stepper
-from .kernel._broyden import NOT_FINITE, OK, SINGULAR, STALLED
+from .kernel._broyden import FAR_FROM_ROOT, NOT_FINITE, OK, RESIDUAL_LIMIT, SINGULAR, STALLED
 from .metadata import REFERENCE, VERSION
 from .parameters import default_save_every
 from .resources import available_memory, format_bytes, trajectory_bytes
@@ -374,7 +374,12 @@ def _step(values, settle, start: _Start, out, nsteps, dt, eps, progress):
 
 
 #: what the kernel's failure codes (kernel._broyden) mean, in the ConvergenceError message
-_FAILURES = {STALLED: "stalled", NOT_FINITE: "met a non-finite residual", SINGULAR: "met a singular Jacobian"}
+_FAILURES = {
+    STALLED: "stalled",
+    NOT_FINITE: "met a non-finite residual",
+    SINGULAR: "met a singular Jacobian",
+    FAR_FROM_ROOT: f"stopped far from a root (scaled residual above {RESIDUAL_LIMIT:g})",
+}
 
 
 def _convergence_error(report: np.ndarray, values: dict) -> ConvergenceError:

@@ -22,8 +22,15 @@ from numba import njit
 from ._jacobian import inverse_jacobian
 from ._residual import P_B, P_CA, evaluate, evaluate_from
 
-# return codes
-OK, STALLED, NOT_FINITE, SINGULAR = 0, 1, 2, 3
+# return codes (FAR_FROM_ROOT: the step test passed at a point whose residual says it is no solution)
+OK, STALLED, NOT_FINITE, SINGULAR, FAR_FROM_ROOT = 0, 1, 2, 3, 4
+# The step test is relative to the distance from the predictor, so an iteration that has wandered far off
+# can pass it: a solve is only accepted where the scaled residual |F| B/ca (about the distance to the root
+# in curvature units, since dF/dz ~ ca/B) is below RESIDUAL_LIMIT. Accepted steps measured (n = 64, 400
+# steps a period): 1e-13 to 1e-6, 2e-4 at the stiff start of a pinned free foil at mu_t = 1e4; the one
+# false acceptance found (that start at n = 32, 200 steps a period, 2026-12-20) had 1e10 and sent the foil
+# to x0 = -1e13 within 17 steps.
+RESIDUAL_LIMIT = 1e-2
 # Broyden has stalled when after EARLY_STALL iterations its step is above STALL_RATIO times its first;
 # from a refreshed H it gets BUDGET_AFTER_REFRESH times stall_after iterations before Newton takes over
 EARLY_STALL, STALL_RATIO, BUDGET_AFTER_REFRESH = 4, 0.1, 2
@@ -330,4 +337,6 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
             code = _newton_line_search(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, out)
     # residual scaled by B/ca (curvature units times dt^2 B): comparable across dt and B
     out[3] = _max_abs(F) * prm[P_B] / prm[P_CA]
+    if code == OK and not out[3] <= RESIDUAL_LIMIT:
+        code = FAR_FROM_ROOT
     return code
