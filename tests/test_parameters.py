@@ -185,6 +185,7 @@ def test_failure_codes_are_the_kernels_names():
         _broyden.STALLED: "stalled",
         _broyden.NOT_FINITE: "met a non-finite residual",
         _broyden.SINGULAR: "met a singular Jacobian",
+        _broyden.FAR_FROM_ROOT: "stopped far from a root (scaled residual above 0.01)",
     }
     assert _broyden.OK not in simulate_module._FAILURES
 
