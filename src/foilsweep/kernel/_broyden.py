@@ -11,7 +11,8 @@ whose two products need only H F and s^T H (in the main iteration H y = H F + s,
 s = -H F_old, and H F also yields the next step): two passes over H, then one to update it. H F is summed
 eight rows at a time (``_rows_times``), each row in the plain order, so the bits are those of a row-by-row
 loop. Convergence is tested on the size of the quasi-Newton step (in curvature units), never on the raw
-residual, which scales like 1/(B dt^2).
+residual, which scales like 1/(B dt^2); the residual scaled by B/ca (curvature units again) only has to be
+below ``RESIDUAL_LIMIT``, a guard against a step test passed far from any root.
 """
 
 import math
