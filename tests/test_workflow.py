@@ -342,10 +342,12 @@ def check_ci_outputs(target: Path, cores: int | None, figures: list[str] | None 
             "periodiag",
             "ci",
         ),
-        ("dask: {scheduler: null, workers: 2, slurm_jobs: null}", "--workers 2", "periodiag", "config"),
-        ("dask: {scheduler: threads, workers: 2}", "--scheduler threads --workers 2", "periodiag", "config"),
-        # a one-point sweep, and a small one (ci: seconds), runs on one thread: the other core for another job
+        ("dask: {scheduler: null, workers: 2, slurm_jobs: null}", "--workers 2", "periodiag", "paper"),
+        ("dask: {scheduler: threads, workers: 2}", "--scheduler threads --workers 2", "periodiag", "paper"),
+        # a one-point sweep, and a small one (ci: seconds; the quick profile's: under 2 core-minutes), runs on
+        # one thread: the other core for another job
         ("dask: {scheduler: threads, workers: 2}", "--scheduler threads --workers 1", "lincomp", "config"),
+        ("dask: {scheduler: threads, workers: 2}", "--scheduler threads --workers 1", "periodiag", "config"),
         ("dask: {scheduler: null, workers: 2}", "--workers 1", "lincomp", "config"),
         ("dask: {scheduler: threads, workers: 2}", "--scheduler threads --workers 1", "periodiag", "ci"),
         # a client of a scheduler keeps dask.workers threads whatever the sweep's size
@@ -360,9 +362,10 @@ def check_ci_outputs(target: Path, cores: int | None, figures: list[str] | None 
 def test_sweep_jobs_pass_the_dask_execution_options(tmp_path, dask, expected, sweep, profile):
     target = copy_workflow(tmp_path)
     (target / "mine.yaml").write_text(dask + "\n")
+    cube = paths.cube(sweep) if profile != "paper" else f"results/paper/cubes/{sweep}.zarr"
     result = snakemake(
         target,
-        paths.cube(sweep),
+        cube,
         "-n",
         "-p",
         "--cores",

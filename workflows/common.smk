@@ -146,10 +146,14 @@ def sweep_exec_args():
     return "--workers {threads}"
 
 
-#: A sweep estimated below this many core-seconds runs on one thread (docs/workflow.md): a second one would
-#: idle through most of the job's fixed start-up (2-3 s: python, imports, the numba cache, the cube's
-#: template), while the other core can run another job.
-SMALL_SWEEP_CORE_SECONDS = 5.0
+#: A sweep estimated below this many core-seconds runs on one thread (docs/workflow.md), so that the other core
+#: runs another job: a sweep's threads share one GIL (zarr's writes, the settle monitor, the reduction), and
+#: a 2-thread cube job kept only 1.0-1.4 cores busy. Measured side by side on the quick profile (2026-12-20,
+#: 2 cores, 26 cubes all below 50 core-s): 4 min 42 s with every sweep on one thread, two jobs side by side
+#: for 274 of its 279 s, against 5 min 49 s with 2 threads a sweep, one job running most of the time; the
+#: cubes were bit for bit the same. A long sweep (the paper profile's, 100-2000 core-s) keeps its threads:
+#: at the end of a run it may be the only job left.
+SMALL_SWEEP_CORE_SECONDS = 120.0
 
 
 def sweep_threads(wildcards):
