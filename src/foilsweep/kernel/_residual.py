@@ -137,7 +137,8 @@ def dissipation_density(prm, wk):
 
 @njit(cache=True, nogil=True)
 def evaluate(z, free, prm, rhs, wk, F):
-    """Evaluate the step residual ``F`` at unknowns ``z``; fills every row of ``wk`` on the way.
+    """Evaluate the step residual ``F`` at unknowns ``z``; fills every row of ``wk`` on the way but DISS
+    (``dissipation_density`` fills it, once a step is accepted).
 
     ``rhs`` rows 0..3 hold (rvx, rvy, rax, ray). Returns B kappa_s(0) (the vertical shear at the leading
     edge, from which the input power follows).
