@@ -79,6 +79,17 @@ def test_two_by_two_cube_layout_values_and_attributes(tmp_path):
     assert int(ok.amplitude.notnull().sum()) == int((ds.status == 1).sum()) > 0
 
 
+def test_open_cube_without_dask_reads_the_same_cube(tmp_path):
+    # chunks=None (what the workflow's figures and fits use) must be the same Dataset, only not dask-backed
+    out = run(dict(CONFIG, grid={**CONFIG["grid"], "mu_t": [1.0, 3.0]}), tmp_path / "c.zarr")
+    lazy, whole = open_cube(out), open_cube(out, chunks=None)
+    assert lazy["amplitude"].chunks is not None and whole["amplitude"].chunks is None
+    assert set(whole.variables) == set(lazy.variables)
+    xr.testing.assert_identical(whole.load(), lazy.load())
+    ok = whole.where(whole.status == 1)  # the idiom docs/sweeps.md gives works without dask too
+    assert int(ok.amplitude.notnull().sum()) == 8
+
+
 def test_mu_f_axis_is_a_dimension(tmp_path):
     config = copy.deepcopy(CONFIG)
     config["grid"]["mu_f"] = [0.01, 0.1, 1.0]

@@ -24,7 +24,7 @@ def main(argv=None) -> int:
     kwargs: dict = {}
     for item in args.cubes:
         key, _, path = item.partition("=")
-        cube = foilsweep.open_cube(path)
+        cube = foilsweep.open_cube(path, chunks=None)  # read whole: no dask graph (open_cube)
         if key in kwargs:
             kwargs[key] = (kwargs[key] if isinstance(kwargs[key], list) else [kwargs[key]]) + [cube]
         else:

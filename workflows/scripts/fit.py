@@ -699,7 +699,7 @@ def main(argv=None) -> int:
     parser.add_argument("--options", default="{}", help="the workflow's config.fits as JSON")
     args = parser.parse_args(argv)
     cubes = dict(item.split("=", 1) for item in args.cubes)
-    opened = {k: foilsweep.open_cube(v) for k, v in cubes.items()}
+    opened = {k: foilsweep.open_cube(v, chunks=None) for k, v in cubes.items()}  # no dask graph
     options = json.loads(args.options)
     quantities = FITS[args.name](**opened, options=options)
     first = next(iter(opened.values()))

@@ -51,7 +51,7 @@ def sweep_record(cube_path: str, config_path: str, benchmark: str | None) -> dic
 
     from foilsweep.analysis.cubes import settled_summary, status_counts, under_resolved
 
-    cube = xr.open_zarr(cube_path)
+    cube = xr.open_zarr(cube_path, chunks=None)  # read whole: a dask graph costs more than the reads
     counts = status_counts(cube)
     record = {
         "cube": Path(cube_path).name,

@@ -70,7 +70,7 @@ def _cube_summary(path: str) -> dict:
 
     from foilsweep.analysis.cubes import status_counts
 
-    cube = xr.open_zarr(path)
+    cube = xr.open_zarr(path, chunks=None)  # read whole: a dask graph costs more than the reads
     counts = status_counts(cube)
     wall = float(np.nansum(cube["wall_time"].values)) if "wall_time" in cube else float("nan")
     return dict(

@@ -603,13 +603,21 @@ def is_cube(path: str | Path) -> bool:
         return False
 
 
-def open_cube(path: str | Path) -> xr.Dataset:
+def open_cube(path: str | Path, *, chunks: dict | int | str | None = "stored") -> xr.Dataset:
     """Open a sweep cube lazily as an :class:`xarray.Dataset`.
 
     Parameters
     ----------
     path
         The cube's zarr directory (``results/cubes/<name>.zarr``).
+    chunks
+        ``"stored"`` (the default) gives dask arrays of the cube's own chunks, one per point (xarray's
+        ``chunks={}``): what a large cube, or one still being written, wants. Anything else is passed to
+        :func:`xarray.open_zarr`. ``None`` gives no dask: each variable
+        is read whole, straight through zarr, the first time it is used, and kept. That is what a script
+        that reads most of a cube wants (the workflow's figures and fits). A dask graph of one task per
+        point and variable costs more than the reads: loading a 216-point cube took 5.3-7.4 s through
+        dask and 1.2-1.7 s without.
 
     Returns
     -------
@@ -626,6 +634,7 @@ def open_cube(path: str | Path) -> xr.Dataset:
         If ``path`` is not a foilsweep cube.
     """
     path = Path(path)
+    chunks = {} if chunks == "stored" else chunks
     if not path.exists():
         raise FileNotFoundError(f"no cube at {path}")
     if not is_cube(path):
@@ -635,7 +644,7 @@ def open_cube(path: str | Path) -> xr.Dataset:
         consolidated = (path / "zarr.json").exists() and "consolidated_metadata" in (
             path / "zarr.json"
         ).read_text()
-        ds = xr.open_zarr(path, consolidated=consolidated or None)
+        ds = xr.open_zarr(path, consolidated=consolidated or None, chunks=chunks)
     # zarr's variable-length strings come back as numpy's StringDType, which xarray cannot promote
     # against NaN: plain ds.where(ds.status == 1) would fail. Python strings keep every idiom working.
     for name, var in ds.data_vars.items():
