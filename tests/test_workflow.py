@@ -462,3 +462,38 @@ def test_band_fit_and_its_report_section_read_the_synthetic_band():
     assert report._band_verdict({"quasiperiodic": 0.05, "chaotic": 0.47, "unsettled": 0.48}, 3).startswith(
         "chaotic and unsettled in comparable parts, not quasi-periodic: only 5 %"
     )
+
+
+def _two_branch_cube(bands: dict[float, tuple[int, int]]):
+    """A continuation cube on the zoom grid (B = 2.5 ... 4 in steps of 0.05) whose branches differ in
+    amplitude exactly on the grid points ``bands[A] = (first, last)``."""
+    import numpy as np
+    import xarray as xr
+
+    B = np.linspace(2.5, 4.0, 31)
+    A = sorted(bands)
+    amp = np.ones((2, len(A), B.size, 1))
+    for k, a in enumerate(A):
+        first, last = bands[a]
+        amp[1, k, first : last + 1, 0] = 2.0
+    status = xr.DataArray(
+        np.ones(amp.shape, dtype=np.int8),
+        dims=("branch", "A", "B", "mu_t"),
+        attrs={"flag_values": [0, 1, 2], "flag_meanings": "pending converged failed"},
+    )
+    coords = {"branch": ["forward", "backward"], "A": A, "B": B, "mu_t": [0.1]}
+    return xr.Dataset({"status": status, "amplitude": (status.dims, amp)}, coords=coords)
+
+
+def test_bistability_widening_is_counted_in_grid_steps():
+    # two bands of 7 grid steps each are equally wide: B[max] - B[min] + step in floating point made them
+    # 0.35 and 0.35 - 4e-16 and the widening 'pass' (the paper gallery of 2026-12-20 before the fix)
+    fit, report = _script("fit"), _script("report")
+    same = {q["key"]: q for q in fit.fit_bistability(_two_branch_cube({0.3: (10, 16), 0.5: (6, 12)}), {})}
+    assert same["bistability.A0.3.width"]["value"] == same["bistability.A0.5.width"]["value"]
+    assert same["bistability.width_ratio"]["value"] == 1.0
+    assert report.mark(same["bistability.width_ratio"]) == "differs"
+    wider = {q["key"]: q for q in fit.fit_bistability(_two_branch_cube({0.3: (10, 16), 0.5: (6, 14)}), {})}
+    assert wider["bistability.width_ratio"]["value"] == pytest.approx(9 / 7)
+    assert wider["bistability.A0.5.width"]["value"] == pytest.approx(0.45)
+    assert report.mark(wider["bistability.width_ratio"]) == "pass"

@@ -158,7 +158,7 @@ def fit_resonance(cube, options) -> list[dict]:
 
 def fit_bistability(cube, options) -> list[dict]:
     cube = only(cube, keep=("A", "B"))
-    out, widths = [], {}
+    out, widths, spans = [], {}, {}
     B = values(cube, "B")
     for a in values(cube, "A"):
         part = cube.sel(A=a)
@@ -173,12 +173,17 @@ def fit_bistability(cube, options) -> list[dict]:
             amps.append(v)
         scale = np.nanmax(np.abs(amps)) if np.isfinite(amps).any() else 1.0
         differ = np.abs(amps[0] - amps[1]) > 0.1 * scale
+        # the band's width counted in grid steps (the zoom grid is uniform): B[max] - B[min] + step in
+        # floating point made two bands of 7 steps differ by 1e-15, and that decided the widening's verdict
         if differ.any():
-            width = float(B[differ].max() - B[differ].min() + (B[1] - B[0] if B.size > 1 else 0.0))
+            index = np.flatnonzero(differ)
+            span = int(index.max() - index.min() + 1)
+            width = float(span * (B[1] - B[0])) if B.size > 1 else 0.0
             centre = float(np.mean(B[differ]))
         else:
-            width, centre = 0.0, float("nan")
+            span, width, centre = 0, 0.0, float("nan")
         widths[float(a)] = width
+        spans[float(a)] = span
         out.append(
             quantity(
                 f"bistability.A{fmt(a)}.width",
@@ -198,7 +203,7 @@ def fit_bistability(cube, options) -> list[dict]:
             )
     if len(widths) > 1:
         lo, hi = min(widths), max(widths)
-        ratio = widths[hi] / widths[lo] if widths[lo] > 0 else (math.inf if widths[hi] > 0 else float("nan"))
+        ratio = spans[hi] / spans[lo] if spans[lo] > 0 else (math.inf if spans[hi] > 0 else float("nan"))
         out.append(
             quantity(
                 "bistability.width_ratio",
