@@ -174,7 +174,7 @@ def fit_bistability(cube, options) -> list[dict]:
         scale = np.nanmax(np.abs(amps)) if np.isfinite(amps).any() else 1.0
         differ = np.abs(amps[0] - amps[1]) > 0.1 * scale
         # the band's width counted in grid steps (the zoom grid is uniform): B[max] - B[min] + step in
-        # floating point made two bands of 7 steps differ by 1e-15, and that decided the widening's verdict
+        # floating point made two bands of 7 steps differ by 4e-16, and that decided the widening's verdict
         if differ.any():
             index = np.flatnonzero(differ)
             span = int(index.max() - index.min() + 1)
