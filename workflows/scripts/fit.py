@@ -158,7 +158,7 @@ def fit_resonance(cube, options) -> list[dict]:
 
 def fit_bistability(cube, options) -> list[dict]:
     cube = only(cube, keep=("A", "B"))
-    out, widths, spans = [], {}, {}
+    out, spans = [], {}
     B = values(cube, "B")
     for a in values(cube, "A"):
         part = cube.sel(A=a)
@@ -182,7 +182,6 @@ def fit_bistability(cube, options) -> list[dict]:
             centre = float(np.mean(B[differ]))
         else:
             span, width, centre = 0, 0.0, float("nan")
-        widths[float(a)] = width
         spans[float(a)] = span
         out.append(
             quantity(
@@ -201,8 +200,8 @@ def fit_bistability(cube, options) -> list[dict]:
                     **paper.BISTABLE_CENTRE.comparison(),
                 )
             )
-    if len(widths) > 1:
-        lo, hi = min(widths), max(widths)
+    if len(spans) > 1:
+        lo, hi = min(spans), max(spans)
         ratio = spans[hi] / spans[lo] if spans[lo] > 0 else (math.inf if spans[hi] > 0 else float("nan"))
         out.append(
             quantity(
