@@ -196,3 +196,22 @@ def test_violent_small_B_free_run_converges():
         A=0.1, B=0.1, mu_t=0.3, mu_f=0.01, base="free", n=32, steps_per_period=200, periods=10
     )
     assert np.all(np.isfinite(ds.y.values)) and ds.t.values[-1] == 10.0
+
+
+def test_the_kernel_runs_on_one_blas_thread_and_the_caller_keeps_its_own():
+    # The kernel's small LAPACK calls stall under a multithreaded BLAS on a busy machine (simulate.py). The
+    # libraries are found once per process now, so check that the limit still reaches them on every call.
+    threadpoolctl = pytest.importorskip("threadpoolctl")
+    inside = []
+
+    def blas_threads():
+        return [lib["num_threads"] for lib in threadpoolctl.threadpool_info() if lib["user_api"] == "blas"]
+
+    with threadpoolctl.threadpool_limits(limits=2, user_api="blas"):
+        outside = blas_threads()
+        for _ in range(2):
+            foilsweep.simulate(A=0.1, B=1.0, mu_t=1.0, mu_f=1.0, n=16, steps_per_period=40, periods=2,
+                               progress=lambda t, t_end: inside.append(blas_threads()))  # fmt: skip
+        after = blas_threads()
+    assert outside and all(count == 2 for count in outside + after), (outside, after)
+    assert len(inside) >= 4 and all(counts and set(counts) == {1} for counts in inside), inside

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from datetime import datetime, timezone
@@ -9,7 +10,7 @@ from typing import NamedTuple
 
 import numpy as np
 import xarray as xr
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController
 
 from . import parameters
 from .errors import ConvergenceError
@@ -324,6 +325,16 @@ def _allocate(start: _Start, nsteps: int, save_every: int, n: int) -> tuple[np.n
     return fields, scalars, ints
 
 
+@functools.cache
+def _blas() -> ThreadpoolController:
+    """The process's BLAS libraries, found once. Finding them scans every loaded shared library, about 3 ms
+    with numba loaded, and ``threadpool_limits`` did that on every call: about 8 % of a Lyapunov run at paper
+    numerics, which makes two simulate calls a period. numba's LAPACK is scipy's: loaded before the scan."""
+    import scipy.linalg  # noqa: F401
+
+    return ThreadpoolController()
+
+
 def _step(values, settle, start: _Start, out, nsteps, dt, eps, progress):
     """The chunked loop: the kernel steps a chunk at a time (a few calls, so that progress can be shown and
     Ctrl-C honoured; never Python per step), the settle monitor judging each period. Returns the steps
@@ -350,7 +361,7 @@ def _step(values, settle, start: _Start, out, nsteps, dt, eps, progress):
     # The kernel's LAPACK calls are on 65 x 65 matrices: a multithreaded BLAS only adds overhead there, and
     # stalls badly when the other cores are busy (measured: np.linalg.inv at m = 65 took 7.9 ms instead of
     # 0.09 ms with a second process running; free runs 2-3x slower). One BLAS thread for the whole loop.
-    with threadpool_limits(limits=1, user_api="blas"):
+    with _blas().limit(limits=1, user_api="blas"):
         while done < nsteps:
             todo = min(chunk, nsteps - done)
             k = start.k + done
