@@ -249,6 +249,39 @@ def test_dry_run_prints_the_paper_profile_cost(tmp_path):
     assert "foilsweep profile 'paper'" in result.stderr and "core-hours" in result.stderr
 
 
+def test_a_stale_effective_config_is_written_again_and_its_cube_rebuilt(tmp_path):
+    """An effective config on disk that no longer says what its source says under the profile must not feed a
+    cube. snakemake alone would keep it: a fresh clone has no metadata to see the change by, and the paper
+    gallery's configs are committed (the 091316e gallery ran its swimming sweeps without their settle)."""
+    target = copy_workflow(tmp_path)
+    config = validate(merged("config/ci.yaml"))
+    effective = {
+        s: profiles.effective_sweep(config, s, target / paths.sweep_source(s))
+        for s in ("swim_A", "swim_mu_t")
+    }
+    assert "settle" in effective["swim_A"]
+    stale = {k: v for k, v in effective["swim_A"].items() if k != "settle"}
+    for sweep, text in (
+        ("swim_A", yaml.safe_dump(stale)),
+        ("swim_mu_t", yaml.safe_dump(effective["swim_mu_t"])),
+    ):
+        (target / paths.sweep_config(sweep)).parent.mkdir(parents=True, exist_ok=True)
+        (target / paths.sweep_config(sweep)).write_text(text)
+    for sweep in ("swim_A", "swim_mu_t"):  # each cube newer than its config: up to date by the files' times
+        (target / paths.cube(sweep)).mkdir(parents=True)
+        os.utime(target / paths.cube(sweep), (os.path.getmtime(target / paths.sweep_config(sweep)) + 5,) * 2)
+    cubes = [paths.cube("swim_A"), paths.cube("swim_mu_t")]
+    result = snakemake(target, *cubes, "-n", "--cores", "2", "--configfile", "config/ci.yaml", timeout=120)
+    assert result.returncode == 0, result.stderr[-3000:]
+    out = result.stdout + result.stderr
+    assert f"{paths.sweep_config('swim_A')} is not" in out and "differs in settle" in out, out[-3000:]
+    assert f"output: {paths.sweep_config('swim_A')}" in out and f"output: {paths.cube('swim_A')}" in out, out[
+        -3000:
+    ]
+    # the config that says what its source says (only formatted differently) rebuilds nothing
+    assert "swim_mu_t.yaml is not" not in out and f"output: {paths.cube('swim_mu_t')}" not in out, out[-3000:]
+
+
 def fitted_numbers(report: str) -> list[float]:
     """The 'fitted' column of every fitted-number table of the report."""
     numbers, in_table = [], False

@@ -65,6 +65,40 @@ def effective_sweep_text(sweep):
     return header + yaml.safe_dump(_EFFECTIVE[sweep], sort_keys=False)
 
 
+def _expire_stale_configs():
+    """An effective config on disk that says something else than its source under the active profile is made
+    older than its source, so that snakemake writes it again and rebuilds the cube on it.
+
+    snakemake alone would not: it reruns a job when its params change only if its own metadata says what
+    they were, and a fresh clone has none. The paper gallery's configs are committed, so a clone made after
+    a sweep file changed would otherwise build the cube from the config of the gallery before (so the
+    091316e gallery ran its four swimming sweeps without the settle they had gained in 21ecc36). Compared as
+    YAML, not as text, so that a change of formatting alone rebuilds nothing."""
+    import os
+    import yaml
+
+    for sweep in SWEEPS:
+        path = Path(paths.sweep_config(sweep))
+        if not path.exists():
+            continue
+        try:
+            on_disk = yaml.safe_load(path.read_text())
+        except yaml.YAMLError:
+            on_disk = None
+        if on_disk != _EFFECTIVE[sweep]:
+            changed = sorted(k for k in set(_EFFECTIVE[sweep]) | set(on_disk or {})
+                             if (on_disk or {}).get(k) != _EFFECTIVE[sweep].get(k))
+            print(f"foilsweep: {path} is not {paths.sweep_source(sweep)} under profile {config['profile']!r} "
+                  f"(differs in {', '.join(changed) or 'everything'}): out of date, so it is written again and "
+                  f"its cube rebuilt", file=sys.stderr)
+            # one second older than the source (an mtime of 0 reads to snakemake as no mtime at all)
+            older = Path(paths.sweep_source(sweep)).stat().st_mtime - 1.0
+            os.utime(path, (older, older))
+
+
+_expire_stale_configs()
+
+
 def _plans():
     from foilsweep.sweep import plan_sweep
 
