@@ -134,3 +134,16 @@ def test_settle_argument_errors_name_the_argument():
 def test_fixed_length_run_without_settle_records_only_the_run_length():
     ds = foilsweep.simulate(A=0.1, B=1.0, mu_t=1.0, n=8, steps_per_period=20, periods=1)
     assert ds.attrs["settle"] == "" and ds.attrs["periods_run"] == 1.0 and "settled" not in ds.attrs
+
+
+def test_a_period_one_orbit_approached_through_a_flip_does_not_settle_as_period_two():
+    # X_k = X* + rho^k v with rho = -0.94 (near a period doubling): the period-1 returns (1 + |rho|) |rho|^k
+    # stay above class_rtol while the period-2 returns (1 - rho^2) |rho|^k already pass, and the period-2 map
+    # contracts. The state is converging onto the period-1 orbit; a stop must not call it period 2.
+    states, halves = converging(-0.94, 400, noise=1e-9)
+    _, verdicts = feed(states, halves, settle={"window": 20, "class_rtol": 1e-4})
+    settled = [(k, v) for k, v in enumerate(verdicts) if v is not None and v.settled]
+    assert settled, "never settled"
+    k, first = settled[0]
+    assert first.period == 1, (k, first)
+    assert all(v.period == 1 for _, v in settled)

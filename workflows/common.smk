@@ -85,9 +85,10 @@ def _expire_stale_configs():
             on_disk = yaml.safe_load(path.read_text())
         except yaml.YAMLError:
             on_disk = None
+        on_disk = on_disk if isinstance(on_disk, dict) else {}
         if on_disk != _EFFECTIVE[sweep]:
-            changed = sorted(k for k in set(_EFFECTIVE[sweep]) | set(on_disk or {})
-                             if (on_disk or {}).get(k) != _EFFECTIVE[sweep].get(k))
+            changed = sorted(k for k in set(_EFFECTIVE[sweep]) | set(on_disk)
+                             if on_disk.get(k) != _EFFECTIVE[sweep].get(k))
             print(f"foilsweep: {path} is not {paths.sweep_source(sweep)} under profile {config['profile']!r} "
                   f"(differs in {', '.join(changed) or 'everything'}): out of date, so it is written again and "
                   f"its cube rebuilt", file=sys.stderr)

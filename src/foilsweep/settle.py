@@ -8,7 +8,9 @@ The criterion (sound, not a window test; docs/settle.md derives it):
    does), the period N is the smallest N <= ``max_period`` whose returns max_k |P_k - P_{k-N}| are below
    ``class_rtol`` and 10 times below every smaller N's. The class (N and whether the orbit is symmetric under
    y -> -y, t -> t + 1/2 + j, tested on the whole body state) must be the same on the first and on the second
-   half of the window.
+   half of the window, and no divisor N' of N may still become the period: the last N'-return of the free
+   end, less twice the remaining-change bound of item 3, must stay at ``class_rtol`` or above (a period-1
+   orbit approached through a flip, multiplier near -1, otherwise passes for period 2).
 2. **Contraction.** On the whole body state X_k (y and y_t on every node; for a free base also x - x(0) and
    x_t, i.e. the body frame), the N-return distances r_k = |X_k - X_{k-N}| (max norm, scaled) of a state
    converging onto a period-N orbit decay like |rho|^(k/N), rho the leading Floquet multiplier of the orbit
@@ -255,6 +257,8 @@ class SettleMonitor:
             why = "returns growing over the window"
         elif sym_first != sym_second or first_N != N:
             why = "class differs between the halves of the window"
+        elif not self._shorter_period_ruled_out(N, bound):
+            why = "a shorter period is not ruled out"
         elif self.free and not drift < s["drift"]:
             why = "speed or power still drifting"
         verdict = SettleVerdict(not why, N, sym_second, contraction, bound, drift, why)
@@ -262,6 +266,23 @@ class SettleMonitor:
             self.first_settled = float(self.periods)
             self.first_verdict = verdict
         return verdict
+
+    def _shorter_period_ruled_out(self, N: int, bound: float) -> bool:
+        """Whether the orbit the state converges to is certainly not periodic with a divisor N' of N.
+
+        Its minimal period divides N. The state is within ``bound`` of it, so each free-end sample moves by
+        at most ``bound`` (the body norm's scale is the free end's) and the orbit's N'-return is at least
+        the last one minus 2 ``bound``; that must stay at ``class_rtol`` or above. Otherwise a period-N'
+        orbit approached through a decaying N-periodic transient passes for period N (a period-1 orbit
+        near a period doubling, multiplier close to -1: its 1-returns are still above class_rtol when
+        its 2-returns are far below, and the 2-period map contracts)."""
+        ends = np.array(list(self._ends)[-(N + 1) :]) / self._scale
+        for shorter in range(1, N):
+            if N % shorter == 0:
+                last = float(np.max(np.abs(ends[-1] - ends[-1 - shorter])))
+                if last - 2.0 * bound < self.settle["class_rtol"]:
+                    return False
+        return True
 
     def _period_of(self, states: list, N: int) -> int:
         """N again on the first half of the window (its free-end returns within class_rtol), else 0."""
