@@ -17,6 +17,7 @@ grid:
   mu_f:
   - 0.01
 periods: 300
+settle: {}
 window: 50
 initial: rest
 store:
