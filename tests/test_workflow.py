@@ -274,12 +274,11 @@ def test_a_stale_effective_config_is_written_again_and_its_cube_rebuilt(tmp_path
     result = snakemake(target, *cubes, "-n", "--cores", "2", "--configfile", "config/ci.yaml", timeout=120)
     assert result.returncode == 0, result.stderr[-3000:]
     out = result.stdout + result.stderr
-    assert f"{paths.sweep_config('swim_A')} is not" in out and "differs in settle" in out, out[-3000:]
-    assert f"output: {paths.sweep_config('swim_A')}" in out and f"output: {paths.cube('swim_A')}" in out, out[
-        -3000:
-    ]
+    tail = out[-3000:]
+    assert f"{paths.sweep_config('swim_A')} is not" in out and "differs in settle" in out, tail
+    assert f"output: {paths.sweep_config('swim_A')}" in out and f"output: {paths.cube('swim_A')}" in out, tail
     # the config that says what its source says (only formatted differently) rebuilds nothing
-    assert "swim_mu_t.yaml is not" not in out and f"output: {paths.cube('swim_mu_t')}" not in out, out[-3000:]
+    assert "swim_mu_t.yaml is not" not in out and f"output: {paths.cube('swim_mu_t')}" not in out, tail
 
 
 def fitted_numbers(report: str) -> list[float]:
