@@ -147,3 +147,50 @@ def test_a_period_one_orbit_approached_through_a_flip_does_not_settle_as_period_
     k, first = settled[0]
     assert first.period == 1, (k, first)
     assert all(v.period == 1 for _, v in settled)
+
+
+def feed_free(states, speeds, settle):
+    """A free base's monitor fed body states (x - x0, y, x_t, y_t on every node) and -u_bar a period."""
+    settle = check_settle(settle)
+    monitor = SettleMonitor(settle, free=True, n=N_NODES, heave_speed=1.0)
+    m = N_NODES + 1
+    verdicts = []
+    for k, (x, speed) in enumerate(zip(states, speeds, strict=True)):
+        monitor.push(x, None, np.array([x[2 * m - 1], x[4 * m - 1]]), speed, 1.0, np.ones(2))
+        verdicts.append(monitor.verdict() if k else None)
+    return verdicts
+
+
+def _body(periods, period=1, seed=0):
+    m = N_NODES + 1
+    rng = np.random.default_rng(seed)
+    p = np.concatenate(
+        [np.linspace(0, 1, m), np.linspace(0, 0.3, m), np.linspace(1, 0, m), np.linspace(0.5, 1, m)]
+    )
+    q = p + 0.2
+    return [(p if k % period == 0 else q) + 1e-9 * rng.standard_normal(4 * m) for k in range(periods)]
+
+
+def test_a_swimmer_still_creeping_under_scatter_does_not_settle_on_a_lucky_slope():
+    # -u_bar creeps at 2e-5 of itself a period (twice the default drift) under a period-to-period scatter of
+    # 4e-4 (a slow swimmer at mu_t = 0.3, docs/settle.md): a slope fitted through the scatter dips below 1e-5
+    # now and then (with this seed at period 220; in 8 of 20 seeds within 400 periods), unless its error
+    # counts. The body itself is periodic to round-off.
+    rng = np.random.default_rng(3)
+    k = np.arange(400)
+    speeds = 0.01 * (1.0 + 2e-5 * k + 4e-4 * rng.standard_normal(k.size))
+    verdicts = feed_free(_body(400), speeds, {"window": 50})
+    assert not any(v.settled for v in verdicts if v is not None)
+    # without the creep it settles, and says the drift it measured
+    steady = 0.01 * (1.0 + 4e-4 * rng.standard_normal(k.size))
+    settled = [v for v in feed_free(_body(400), steady, {"window": 50}) if v is not None and v.settled]
+    assert settled and settled[0].drift < 1e-5
+
+
+def test_a_period_two_swimmer_settles_though_its_per_period_speed_alternates():
+    # a period-2 orbit's per-period -u_bar alternates by 10 %: the drift is measured on 2-period means
+    speeds = [0.01 * (1.1 if k % 2 else 0.9) for k in range(200)]
+    settled = [
+        v for v in feed_free(_body(200, period=2), speeds, {"window": 50}) if v is not None and v.settled
+    ]
+    assert settled and settled[0].period == 2

@@ -20,7 +20,8 @@ The criterion (sound, not a window test; docs/settle.md derives it):
    analysed window (so every period the reduction looks at is on the attractor), is below ``rtol`` — or when
    every return in the window is already below ``rtol * 1e-3`` (round-off level, no decay left to fit).
 4. **Free base.** In addition the per-period means of the swimming speed and of the input power must drift by
-   less than ``drift`` per period relative to their size (least-squares slope over the window).
+   less than ``drift`` per period relative to their size: the least-squares slope over the window of their
+   N-period means, plus twice its standard error.
 
 A quasi-periodic or chaotic state has no N with decaying returns (or a fitted |rho| >= 1) and never settles:
 it runs to the cap. A slowly contracting orbit (|rho| close to 1) settles only once its returns are small
@@ -242,14 +243,7 @@ class SettleMonitor:
         sym_first = self._symmetric(states[: mid + 1], halves[: mid + 1], N, tol)
         sym_second = self._symmetric(states[mid:], halves[mid:], N, tol)
         first_N = self._period_of(states[: mid + 1], N)
-        drift = math.nan
-        if self.free:
-            drift = 0.0
-            signals = ((self._speed, 1e-3 * self.heave_speed), (self._power, 1e-300))
-            for series, floor_ in signals:
-                values = np.array(series)
-                size = max(abs(float(np.mean(values))), floor_)
-                drift = max(drift, abs(_fit_slope(np.arange(values.size), values)) / size)
+        drift = self._drift(N) if self.free else math.nan
         why = ""
         if bound >= s["rtol"]:
             why = "returns not yet below the bound" if math.isfinite(bound) else "returns not contracting"
@@ -266,6 +260,23 @@ class SettleMonitor:
             self.first_settled = float(self.periods)
             self.first_verdict = verdict
         return verdict
+
+    def _drift(self, N: int) -> float:
+        """The larger drift per period of -u_bar and P_bar over the window, relative to their size, as the
+        least-squares slope of their N-period means (a period-N orbit's per-period means repeat every N
+        periods) plus twice the slope's standard error. The error counts: where the per-period means
+        scatter (a slow swimmer at mu_t <= 1 whose -u_bar wanders by 4e-4 of itself from period to period),
+        a slope fitted through the scatter can come out below ``drift`` by chance while -u_bar still creeps
+        at twice that (docs/settle.md)."""
+        drift = 0.0
+        for series, floor in ((self._speed, 1e-3 * self.heave_speed), (self._power, 1e-300)):
+            values = np.array(series)
+            size = max(abs(float(np.mean(values))), floor)
+            blocks = values.size // N
+            means = values[values.size - blocks * N :].reshape(blocks, N).mean(axis=1)
+            slope, error = _fit_slope_error(N * np.arange(blocks), means)
+            drift = max(drift, (abs(slope) + 2.0 * error) / size)
+        return drift
 
     def _shorter_period_ruled_out(self, N: int, bound: float) -> bool:
         """Whether the orbit the state converges to is certainly not periodic with a divisor N' of N.
@@ -322,6 +333,18 @@ def _contraction(r: np.ndarray, floor: float, N: int, fit: int) -> float:
 def _fit_slope(x: np.ndarray, y: np.ndarray) -> float:
     x = x.astype(float) - x.mean()
     return float(np.dot(x, y - y.mean()) / np.dot(x, x))
+
+
+def _fit_slope_error(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
+    """Least-squares slope of y(x) and its standard error (0 with fewer than 4 points: too few to say)."""
+    if x.size < 2:
+        return 0.0, 0.0
+    slope = _fit_slope(x, y)
+    if x.size < 4:
+        return slope, 0.0
+    xc = x.astype(float) - x.mean()
+    residual = y - y.mean() - slope * xc
+    return slope, math.sqrt(float(np.dot(residual, residual)) / (x.size - 2) / float(np.dot(xc, xc)))
 
 
 def settle_attrs(settle: dict | None, verdict: SettleVerdict | None, periods_run: float, monitor) -> dict:
