@@ -84,10 +84,8 @@ def compare(full_dir: str, stop_dir: str, sweeps: list[str], rtol: float) -> Non
 
 
 def recheck(cubes: list[str]) -> None:
-    from foilsweep.simulate import simulate
-    from foilsweep.sweep import points
     from foilsweep.sweep.config import normalize_config
-    from foilsweep.sweep.reduce import reduce_trajectory
+    from foilsweep.sweep.points import simulate_point
 
     for path in cubes:
         ds = xr.open_zarr(path, chunks=None)
@@ -95,16 +93,15 @@ def recheck(cubes: list[str]) -> None:
         if config.get("continuation"):
             print(f"{path}: a continuation sweep, skipped")
             continue
+        # the sweep's own point function, its dynamics (twin runs) left out: the stop does not depend on them
+        config = dict(config, dynamics=dict(config.get("dynamics", {}), floquet=False, lyapunov=False))
         status, period = ds.status.values, ds.period.values
         for index in np.argwhere((status == CONVERGED) & (ds.settled.values == 1) & (period >= 2)):
             at = tuple(index)
             grid = {d: float(ds[d].values[i]) for d, i in zip(ds.status.dims, index, strict=True)}
-            kwargs = points.simulate_arguments(config, grid)
-            kwargs.update(points._initial_state(config, grid["A"], grid["B"], config["numerics"]["n"]))
-            trajectory = simulate(**kwargs, settle=points.settle_options(config))
-            values = reduce_trajectory(trajectory, config)
+            values, _ = simulate_point(grid, config)
             before = (float(ds.periods_run.values[at]), int(period[at]), bool(ds.symmetric.values[at]))
-            now = (float(trajectory.attrs["periods_run"]), int(values["period"]), bool(values["symmetric"]))
+            now = (float(values["periods_run"]), int(values["period"]), bool(values["symmetric"]))
             verdict = "same" if before == now else "DIFFERENT"
             print(
                 f"{path} {grid}: (periods run, period, symmetric) in the cube {before}, now {now}: {verdict}"

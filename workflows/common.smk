@@ -76,6 +76,7 @@ def _expire_stale_configs():
     YAML, not as text, so that a change of formatting alone rebuilds nothing."""
     import os
     import yaml
+    from foilsweep.sweep.config import config_differences
 
     for sweep in SWEEPS:
         path = Path(paths.sweep_config(sweep))
@@ -87,10 +88,9 @@ def _expire_stale_configs():
             on_disk = None
         on_disk = on_disk if isinstance(on_disk, dict) else {}
         if on_disk != _EFFECTIVE[sweep]:
-            changed = sorted(k for k in set(_EFFECTIVE[sweep]) | set(on_disk)
-                             if on_disk.get(k) != _EFFECTIVE[sweep].get(k))
+            changed = config_differences(on_disk, _EFFECTIVE[sweep]) or ["name or description"]
             print(f"foilsweep: {path} is not {paths.sweep_source(sweep)} under profile {config['profile']!r} "
-                  f"(differs in {', '.join(changed) or 'everything'}): out of date, so it is written again and "
+                  f"(differs in {', '.join(changed)}): out of date, so it is written again and "
                   f"its cube rebuilt", file=sys.stderr)
             # one second older than the source (an mtime of 0 reads to snakemake as no mtime at all)
             older = Path(paths.sweep_source(sweep)).stat().st_mtime - 1.0
