@@ -255,23 +255,33 @@ def test_the_paper_clamp_is_the_default_bit_for_bit_and_mains_old_solver_within_
     # which iterate a solve stops at, within the tolerance: at tol 1e-7 the two solvers agree to 3e-9 of
     # every field on the free case, and at the default tol each is 1e-4 to 1e-3 from that converged
     # solution (y_t 9.5e-4 before, 8.9e-4 now). Measured against the fixture: 1e-10 to 3e-8 (fixed base),
-    # up to 2.6e-4 (y_t) and 4.5e-3 (the power's spikes) at mu_t = 100.
+    # up to 2.6e-4 (y_t) and 4.5e-3 (the power's spikes) at mu_t = 100. Since 2026-12-20 a free base's X0
+    # is judged on its own in the step test (kernel/_broyden.py, _converged), and the free case is measured
+    # against the converged solution (tol 1e-9) instead: 1.1e-7 (x) to 1.3e-4 (y_t), 2.0e-3 in the power's
+    # spikes, where the fixture (the old solver) is 1.6e-4 to 9.5e-4 and 2.4e-2 from it.
     import sys
 
     sys.path.insert(0, str(FIXTURE.parent))
     from make_clamped_fixture import CASES, VARIABLES
 
     reference = np.load(FIXTURE)
-    tolerance = {"fixed": 1e-6, "free": 1e-2}
     for label, case in CASES.items():
         default = foilsweep.simulate(**case)
         explicit = foilsweep.simulate(**case, leading_edge="clamped", pitch=0.0, pitch_phase=0.0)
         for name in VARIABLES:
             assert np.array_equal(default[name].values, explicit[name].values, equal_nan=True), (label, name)
+        converged = foilsweep.simulate(**case, tol=1e-9) if label == "free" else None
         for name in ("x", "y", "x_t", "y_t", "kappa", "tension", "power", "work", "dissipation"):
             old = reference[f"{label}/{name}"]
-            error = np.nanmax(np.abs(default[name].values - old)) / np.nanmax(np.abs(old))
-            assert error < tolerance[label], (label, name, error)
+            if label == "fixed":
+                error = np.nanmax(np.abs(default[name].values - old)) / np.nanmax(np.abs(old))
+                assert error < 1e-6, (label, name, error)
+                continue
+            truth = converged[name].values
+            error = np.nanmax(np.abs(default[name].values - truth)) / np.nanmax(np.abs(truth))
+            assert error < (5e-3 if name == "power" else 3e-4), (label, name, error)
+            # and the old solver's answer is within its own (larger) error of it
+            assert np.nanmax(np.abs(old - truth)) / np.nanmax(np.abs(truth)) < 3e-2, (label, name)
 
 
 def test_pinned_refuses_a_pitch_naming_it():

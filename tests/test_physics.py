@@ -5,6 +5,7 @@ import pytest
 from scipy.integrate import cumulative_trapezoid, trapezoid
 
 import foilsweep
+from foilsweep.analysis.locomotion import mean_speed
 
 FRICTION = dict(A=0.05, B=1.0, mu_t=0.1, base="fixed")
 
@@ -70,6 +71,22 @@ def test_horizontal_momentum_of_a_free_foil_changes_only_by_friction():
     coarse, fine = momentum_defect(32, 200, 1.0, 0.01), momentum_defect(64, 400, 1.0, 0.01)
     assert abs(fine) < 3e-3
     assert abs(fine) < abs(coarse) / 3
+
+
+@pytest.mark.parametrize("B", [30.0, 83.8])
+def test_a_slow_swimmers_speed_at_the_default_tol_is_the_converged_solvers(B):
+    # A slow swimmer (mu_t = 0.3, mu_f = 0.01: -u_bar ~ 1e-3 of the heave speed) at the quick profile's
+    # numerics. Translation is a neutral mode, so the nonlinear errors of X0 add up into the speed: when X0
+    # was judged against the curvature's truncation error (before 2026-12-20), -u_bar came out 3.5 % (B =
+    # 30) and 19 % (B = 83.8) above the converged solver's (tol = 1e-8); now within 3e-4.
+    speeds = {}
+    for tol in (None, 1e-8):
+        kw = {} if tol is None else {"tol": tol}
+        ds = foilsweep.simulate(A=0.1, B=B, mu_t=0.3, mu_f=0.01, base="free", periods=20, n=32,
+                                steps_per_period=200, **kw)  # fmt: skip
+        speeds[tol] = float(mean_speed(ds, 10).value)
+    assert speeds[1e-8] < 0  # it swims, leading edge first
+    assert abs(speeds[None] / speeds[1e-8] - 1) < 2e-3
 
 
 def test_large_transverse_friction_locomotes_leftward_with_a_travelling_wave():

@@ -166,15 +166,34 @@ def _broyden_step(H, d, F, p, sH):
 
 
 @njit(cache=True, nogil=True)
-def _converged(dn, z, zpred, tol):
-    # Milne's device: z - zpred estimates the step's local truncation error, so the nonlinear error is
-    # kept a fraction tol of the discretisation error (with a floor for an exact predictor)
+def _converged(d, z, zpred, tol, free):
+    """Whether the accepted iterate ``z`` is within ``tol`` of the step's truncation error, the next
+    quasi-Newton step ``d`` being its remaining error.
+
+    Milne's device: z - zpred estimates the step's local truncation error, so the nonlinear error is kept a
+    fraction tol of the discretisation error (with a floor for an exact predictor). The curvature entries
+    are judged together (max norm), a free base's X0 (z[n], a position) on its own, against its own
+    distance from the predictor. Until 2026-12-20 X0 shared the curvature's max norm: its error was allowed
+    a fraction tol of the *curvature's* truncation error, and |X0| (growing as the foil swims) raised the
+    floor. Translation is a neutral mode, so X0's errors are never damped; they add up, with a sign, into
+    the swimming speed: -u_bar came out 5.5 % high for a slow swimmer (A = 0.1, B = 83.8, mu_t = 0.3,
+    mu_f = 0.01; 0.2 % at A = 0.07, B = 28.9, mu_t = 1), where tol = 1e-7 and 800 steps a period agree to
+    0.5 % (docs/settle.md, "The swimming speed and the solver's tolerance")."""
+    m = z.size
+    nk = m - 1 if free else m
     diff = 0.0
     big = 0.0
-    for i in range(z.size):
+    dn = 0.0
+    for i in range(nk):
         diff = max(diff, abs(z[i] - zpred[i]))
         big = max(big, abs(z[i]))
-    return dn <= tol * (diff + 1e-9 * (1.0 + big))
+        dn = max(dn, abs(d[i]))
+    if not dn <= tol * (diff + 1e-9 * (1.0 + big)):
+        return False
+    if free:
+        x0 = z[m - 1]
+        return abs(d[m - 1]) <= tol * (abs(x0 - zpred[m - 1]) + 1e-9 * (1.0 + abs(x0)))
+    return True
 
 
 @njit(cache=True, nogil=True)
@@ -220,7 +239,7 @@ def _newton_line_search(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, out):
         dn = _max_abs(d)
         if not math.isfinite(dn):
             break
-        if _converged(dn, z, scratch[5], tol):
+        if _converged(d, z, scratch[5], tol, free):
             out[0] += it
             out[1] += nev
             out[2] = dn
@@ -294,7 +313,7 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
         dn = _max_abs(d)
         if not math.isfinite(dn):
             break
-        if _converged(dn, z, zpred, tol):
+        if _converged(d, z, zpred, tol, free):
             code = OK
             break
         if since == 0 and not refreshed:
