@@ -89,6 +89,19 @@ def test_a_slow_swimmers_speed_at_the_default_tol_is_the_converged_solvers(B):
     assert abs(speeds[None] / speeds[1e-8] - 1) < 2e-3
 
 
+def test_a_tight_tol_solves_a_free_base_whose_x0_is_at_rest():
+    # Isotropic friction (mu_t = mu_f): no swimming, X0 only recoils, and at the start its predictor is
+    # exact. X0's own step test must then stop at round-off instead of asking for tol x 1e-9 = 1e-18 (the
+    # first version of that test stalled at step 1; a Lyapunov or Floquet twin runs at tol 1e-9).
+    ds = foilsweep.simulate(A=0.1, B=1.0, mu_t=1.0, mu_f=1.0, base="free", periods=1, n=32,
+                            steps_per_period=200, tol=1e-9)  # fmt: skip
+    assert float(ds.t[-1]) == pytest.approx(1.0)
+    loose = foilsweep.simulate(A=0.1, B=1.0, mu_t=1.0, mu_f=1.0, base="free", periods=1, n=32,
+                               steps_per_period=200)  # fmt: skip
+    tip = ds.y.isel(s=-1).values
+    assert np.max(np.abs(tip - loose.y.isel(s=-1).values)) < 1e-4 * np.max(np.abs(tip))
+
+
 def test_large_transverse_friction_locomotes_leftward_with_a_travelling_wave():
     ds = foilsweep.simulate(A=0.1, B=10.0, mu_t=100.0, mu_f=0.01, base="free", periods=4)
     x0 = ds.x.isel(s=0)

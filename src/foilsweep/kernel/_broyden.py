@@ -35,6 +35,9 @@ RESIDUAL_LIMIT = 1e-2
 # Broyden has stalled when after EARLY_STALL iterations its step is above STALL_RATIO times its first;
 # from a refreshed H it gets BUDGET_AFTER_REFRESH times stall_after iterations before Newton takes over
 EARLY_STALL, STALL_RATIO, BUDGET_AFTER_REFRESH = 4, 0.1, 2
+# The step test's floor for a free base's X0 (relative to 1 + |X0|): the corrections a solve can still
+# resolve end near 1e-15-1e-12 (stalls measured at tol 1e-9); 1e-13 a step is 4e-11 a period of speed
+X0_ROUND_OFF = 1e-13
 
 
 @njit(cache=True, nogil=True)
@@ -191,8 +194,11 @@ def _converged(d, z, zpred, tol, free):
     if not dn <= tol * (diff + 1e-9 * (1.0 + big)):
         return False
     if free:
+        # (a correction below X0_ROUND_OFF is round-off: without that floor a tight tol, with X0 at rest
+        # and its predictor exact, asks for 1e-18 and stalls; at the default tol the floor never binds)
         x0 = z[m - 1]
-        return abs(d[m - 1]) <= tol * (abs(x0 - zpred[m - 1]) + 1e-9 * (1.0 + abs(x0)))
+        scale = 1.0 + abs(x0)
+        return abs(d[m - 1]) <= max(tol * (abs(x0 - zpred[m - 1]) + 1e-9 * scale), X0_ROUND_OFF * scale)
     return True
 
 
