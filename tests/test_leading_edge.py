@@ -284,6 +284,22 @@ def test_the_paper_clamp_is_the_default_bit_for_bit_and_mains_old_solver_within_
             assert np.nanmax(np.abs(old - truth)) / np.nanmax(np.abs(truth)) < 3e-2, (label, name)
 
 
+def test_a_tumbling_pinned_foil_never_jumps_to_another_root():
+    # The pinned edge's angle theta(0) is the foil's free rigid orientation, and the step's equations have
+    # other roots with the foil turned and reshaped. Before the guard (kernel._broyden.THETA_JUMP) this
+    # tumbling foil (A = 0.1, B = 0.05, mu = 0.1, the quick profile's numerics) landed on one at t = 6.47
+    # (theta(0) 10.9 rad off, the largest curvature from 11.2 to 1.7 in one step) and every step after it
+    # "converged", theta(0) running off to -2.1e6 rad by t = 150; steps that jump are now redone in
+    # substeps. Tumbling itself is physical: theta(0) turns at most about 3 rad
+    # between these samples (1/20 period) and a few tens of rad over the run.
+    ds = foilsweep.simulate(A=0.1, B=0.05, mu_t=0.1, leading_edge="pinned", periods=150, n=32,
+                            steps_per_period=200, save_every=10)  # fmt: skip
+    theta = ds.leading_edge_angle.values
+    assert np.abs(theta).max() < 1e3
+    assert np.abs(np.diff(theta)).max() < 2 * np.pi
+    assert int(ds.substeps.sum()) > 0  # the steps that would have jumped were subdivided
+
+
 def test_pinned_refuses_a_pitch_naming_it():
     with pytest.raises(ValueError, match="pitch"):
         foilsweep.simulate(A=0.1, B=1.0, mu_t=1.0, periods=0.1, leading_edge="pinned", pitch=0.1)

@@ -186,6 +186,8 @@ def test_failure_codes_are_the_kernels_names():
         _broyden.NOT_FINITE: "met a non-finite residual",
         _broyden.SINGULAR: "met a singular Jacobian",
         _broyden.FAR_FROM_ROOT: "stopped far from a root (scaled residual above 0.01)",
+        _broyden.JUMPED: "jumped to another root (the pinned edge's angle moved more than 1 rad from its "
+        "prediction in one step)",
     }
     assert _broyden.OK not in simulate_module._FAILURES
 

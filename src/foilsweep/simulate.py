@@ -15,7 +15,16 @@ from threadpoolctl import ThreadpoolController
 from . import parameters
 from .errors import ConvergenceError
 from .kernel import _stepper as stepper
-from .kernel._broyden import FAR_FROM_ROOT, NOT_FINITE, OK, RESIDUAL_LIMIT, SINGULAR, STALLED
+from .kernel._broyden import (
+    FAR_FROM_ROOT,
+    JUMPED,
+    NOT_FINITE,
+    OK,
+    RESIDUAL_LIMIT,
+    SINGULAR,
+    STALLED,
+    THETA_JUMP,
+)
 from .metadata import REFERENCE, VERSION
 from .parameters import default_save_every
 from .resources import available_memory, format_bytes, trajectory_bytes
@@ -390,6 +399,8 @@ _FAILURES = {
     NOT_FINITE: "met a non-finite residual",
     SINGULAR: "met a singular Jacobian",
     FAR_FROM_ROOT: f"stopped far from a root (scaled residual above {RESIDUAL_LIMIT:g})",
+    JUMPED: f"jumped to another root (the pinned edge's angle moved more than {THETA_JUMP:g} rad from its "
+    "prediction in one step)",
 }
 
 

@@ -21,10 +21,11 @@ import numpy as np
 from numba import njit
 
 from ._jacobian import inverse_jacobian
-from ._residual import P_B, P_CA, evaluate, evaluate_from
+from ._residual import P_B, P_CA, P_PINNED, evaluate, evaluate_from
 
-# return codes (FAR_FROM_ROOT: the step test passed at a point whose residual says it is no solution)
-OK, STALLED, NOT_FINITE, SINGULAR, FAR_FROM_ROOT = 0, 1, 2, 3, 4
+# return codes (FAR_FROM_ROOT: the step test passed at a point whose residual says it is no solution;
+# JUMPED: a pinned edge's angle ended more than THETA_JUMP from its prediction, see below)
+OK, STALLED, NOT_FINITE, SINGULAR, FAR_FROM_ROOT, JUMPED = 0, 1, 2, 3, 4, 5
 # The step test is relative to the distance from the predictor, so an iteration that has wandered far off
 # can pass it: a solve is only accepted where the scaled residual |F| B/ca (about the distance to the root
 # in curvature units, since dF/dz ~ ca/B) is below RESIDUAL_LIMIT. Accepted steps measured (n = 64, 400
@@ -35,6 +36,16 @@ RESIDUAL_LIMIT = 1e-2
 # Broyden has stalled when after EARLY_STALL iterations its step is above STALL_RATIO times its first;
 # from a refreshed H it gets BUDGET_AFTER_REFRESH times stall_after iterations before Newton takes over
 EARLY_STALL, STALL_RATIO, BUDGET_AFTER_REFRESH = 4, 0.1, 2
+# A pinned edge's angle theta(0) (z[0]) is the foil's rigid orientation: nothing holds it, and the step's
+# equations have other roots with the foil turned and reshaped. A solve that lands on one is accepted by
+# the step test, which is relative to the distance from the predictor, and the state jumps: measured
+# (n = 64, 400 steps a period, A = 0.1, B = 0.05, mu = 0.1, tol 1e-4) theta(0) went 44.8 rad from its
+# prediction in one step at t = 112.64, the curvature from 13 to 0.7, and theta(0) then ran to -5.6e9
+# rad by t = 150, "converged" at every step. In resolved runs theta(0) ends within 1e-5-3e-3 of its
+# prediction, and within 0.11 rad at the fastest tumbling measured (A = 0.1, B = 0.05-0.3, mu = 0.1); a
+# step that moves it more than THETA_JUMP (rad) is not accepted (it is redone in substeps, and the run
+# fails, saying so, if they jump too)
+THETA_JUMP = 1.0
 # The step test's floor for a free base's X0 (relative to 1 + |X0|): the corrections a solve can still
 # resolve end near 1e-15-1e-12 (stalls measured at tol 1e-9); 1e-13 a step is 4e-11 a period of speed
 X0_ROUND_OFF = 1e-13
@@ -365,4 +376,6 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
     out[3] = _max_abs(F) * prm[P_B] / prm[P_CA]
     if code == OK and not out[3] <= RESIDUAL_LIMIT:
         code = FAR_FROM_ROOT
+    if code == OK and prm[P_PINNED] != 0.0 and not abs(z[0] - zpred[0]) <= THETA_JUMP:
+        code = JUMPED
     return code
