@@ -10,8 +10,9 @@ measured wrongly) and runs it in subprocesses with a numba cache of their own. T
   previous step's v1 and with v1's mean over the run);
 - oracle: the same runs with H corrected before each step by one good-Broyden update along v1 with the
   exact J (H <- H + (v - H J v)(v^T H)/(v^T H J v)): the current step's v1, its first two right vectors,
-  or the previous step's v1. This is what knowing the stale direction would buy; it is no solver (it
-  needs J at every step).
+  or the previous step's v1; and H refreshed from the exact Jacobian at every predictor (Newton's start).
+  This is what knowing the stale direction, or the whole Jacobian, would buy; it is no solver (it needs J
+  at every step).
 
 Run:  .venv/bin/python benchmarks/broyden_staleness.py [--periods P]
 
@@ -51,11 +52,15 @@ _INSTRUMENT = """    for i in range(m):
         zpred[i] = z[i]
     g0 = evaluate(z, free, prm, rhs, wk, F)
     nev = 1
+    if MODE == 3:
+        inverse_jacobian(z, free, prm, rhs, wk, F, H, scratch[4])
     Jx = np.empty((m, m))
     jacobian(z, free, prm, wk, Jx)
     E = H @ Jx - np.eye(m)
     u_, sv_, vt_ = np.linalg.svd(E)
-    if MODE == 0:
+    if MODE == 3:
+        pass
+    elif MODE == 0:
         print('V', np.ascontiguousarray(vt_[0]))
     else:
         for k in range(MODE_K):
@@ -91,7 +96,8 @@ _REPORT = """    out[0] = it
     if code != OK:"""
 _HEADER = "X0_ROUND_OFF = 1e-13\n"
 _SETTINGS = """X0_ROUND_OFF = 1e-13
-# benchmarks/broyden_staleness.py: 0 statistics, 1 oracle along this step's vectors, 2 along the last step's
+# benchmarks/broyden_staleness.py: 0 statistics, 1 oracle along this step's vectors, 2 along the last step's,
+# 3 H refreshed from the exact Jacobian at every predictor
 import os as _os
 MODE = int(_os.environ['STALENESS_MODE'])
 MODE_K = int(_os.environ['STALENESS_K'])
@@ -198,14 +204,18 @@ def main() -> None:
         print(f"\nits mean v1 (the curvature unknowns at nodes 0, 4, 8, ...): {shown}")
         print(f"overlap with kappa ~ 1 - s (node 0 halved): {abs(mean @ _tip_load(mean.size)):.4f}")
         print("\noracle: iterations per step with H corrected before each step along v1 (exact J)")
-        print("| case | carried H | this step's v1 | this step's v1, v2 | the previous step's v1 |")
-        print("|---|---|---|---|---|")
+        print(
+            "| case | carried H | this step's v1 | this step's v1, v2 | the previous step's v1 | "
+            "H exact at the predictor |"
+        )
+        print("|---|---|---|---|---|---|")
         for case in CASES:
             base = _run(root, cache, case, args.periods, 1, 0)[0]
             one = _run(root, cache, case, args.periods, 1, 1)[0]
             two = _run(root, cache, case, args.periods, 1, 2)[0]
             prev = _run(root, cache, case, args.periods, 2, 1)[0]
-            print(f"| {case} | {base:.2f} | {one:.2f} | {two:.2f} | {prev:.2f} |")
+            exact = _run(root, cache, case, args.periods, 3, 0)[0]
+            print(f"| {case} | {base:.2f} | {one:.2f} | {two:.2f} | {prev:.2f} | {exact:.2f} |")
 
 
 def _tip_load(m: int) -> np.ndarray:
