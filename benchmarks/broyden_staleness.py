@@ -14,7 +14,7 @@ measured wrongly) and runs it in subprocesses with a numba cache of their own. T
   This is what knowing the stale direction, or the whole Jacobian, would buy; it is no solver (it needs J
   at every step).
 
-Run:  .venv/bin/python benchmarks/broyden_staleness.py [--periods P]
+Run:  .venv/bin/python benchmarks/broyden_staleness.py [--periods P] [--friction-eps EPS]
 
 n = 64, 400 steps a period; prints tables, asserts nothing. Iterations are deterministic, so one run per
 variant is enough (about a minute for all of them).
@@ -125,10 +125,11 @@ def _patch(root: Path) -> None:
     path.write_text(text)
 
 
-def _run(root: Path, cache: Path, case: str, periods: float, mode: int, k: int = 1) -> tuple[float, str]:
+def _run(root: Path, cache: Path, case: str, periods: float, mode: int, k: int = 1, eps: float = 1e-3):
     code = (
         "import numpy as np; from foilsweep import simulate\n"
-        f"ds = simulate(**{CASES[case]}, periods={periods}, n=64, steps_per_period=400, save_every=1)\n"
+        f"ds = simulate(**{CASES[case]}, periods={periods}, n=64, steps_per_period=400, save_every=1,\n"
+        f"              friction_eps={eps!r})\n"
         "print('ITER', float(np.mean(ds['iterations'].values)))\n"
     )
     env = dict(
@@ -159,13 +160,19 @@ def _parse(out: str):
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--periods", type=float, default=3.0)
+    ap.add_argument(
+        "--friction-eps", type=float, default=1e-3, help="the friction regularisation (default 1e-3)"
+    )
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp) / "src"
         shutil.copytree(SRC, root, ignore=shutil.ignore_patterns("__pycache__"))
         _patch(root)
         cache = Path(tmp) / "numba"
-        print(f"n = 64, 400 steps a period, {args.periods:g} periods; E = H J - I at each step's predictor\n")
+        print(
+            f"n = 64, 400 steps a period, {args.periods:g} periods, friction_eps {args.friction_eps:g}; "
+            "E = H J - I at each step's predictor\n"
+        )
         print(
             "| case | iterations/step | sigma_1 of E: median (p90) | sigma_2 | sigma_3 | |v1 . correction| | "
             "|v1 . previous v1| (p10) | |v1 . mean v1| (p10) |"
@@ -173,7 +180,7 @@ def main() -> None:
         print("|---|---|---|---|---|---|---|---|")
         detail = {}
         for case in CASES:
-            iterations, out = _run(root, cache, case, args.periods, 0)
+            iterations, out = _run(root, cache, case, args.periods, 0, eps=args.friction_eps)
             rows, vectors = _parse(out)
             s1, s2, s3, ov = rows[:, 1], rows[:, 2], rows[:, 3], rows[:, 4]
             big = s1 > 3.0  # where H is stale enough to matter
@@ -210,11 +217,11 @@ def main() -> None:
         )
         print("|---|---|---|---|---|---|")
         for case in CASES:
-            base = _run(root, cache, case, args.periods, 1, 0)[0]
-            one = _run(root, cache, case, args.periods, 1, 1)[0]
-            two = _run(root, cache, case, args.periods, 1, 2)[0]
-            prev = _run(root, cache, case, args.periods, 2, 1)[0]
-            exact = _run(root, cache, case, args.periods, 3, 0)[0]
+            base = _run(root, cache, case, args.periods, 1, 0, eps=args.friction_eps)[0]
+            one = _run(root, cache, case, args.periods, 1, 1, eps=args.friction_eps)[0]
+            two = _run(root, cache, case, args.periods, 1, 2, eps=args.friction_eps)[0]
+            prev = _run(root, cache, case, args.periods, 2, 1, eps=args.friction_eps)[0]
+            exact = _run(root, cache, case, args.periods, 3, 0, eps=args.friction_eps)[0]
             print(f"| {case} | {base:.2f} | {one:.2f} | {two:.2f} | {prev:.2f} | {exact:.2f} |")
 
 
