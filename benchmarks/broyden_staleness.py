@@ -2,7 +2,7 @@
 
 Copies this checkout's ``src/`` to a temporary directory, instruments the step solve there (text patches
 of ``kernel/_broyden.py``, each asserted to apply, so a changed kernel stops this script instead of being
-measured wrongly) and runs it in subprocesses with a numba cache of their own. Two modes:
+measured wrongly) and runs it in subprocesses with a numba cache of their own. Two kinds of run:
 
 - statistics: at every step, the error of the carried inverse Jacobian at the predictor, E = H J - I with J
   the exact (structured) Jacobian there: its leading singular values against the step's iterations, and
@@ -17,7 +17,7 @@ measured wrongly) and runs it in subprocesses with a numba cache of their own. T
 Run:  .venv/bin/python benchmarks/broyden_staleness.py [--periods P] [--friction-eps EPS]
 
 n = 64, 400 steps a period; prints tables, asserts nothing. Iterations are deterministic, so one run per
-variant is enough (about a minute for all of them).
+variant is enough (3-7 minutes for all of them on the 2-vCPU machine).
 """
 
 from __future__ import annotations
@@ -52,17 +52,17 @@ _INSTRUMENT = """    for i in range(m):
         zpred[i] = z[i]
     g0 = evaluate(z, free, prm, rhs, wk, F)
     nev = 1
+    sv_ = np.zeros(m)
+    vt_ = np.zeros((m, m))
     if MODE == 3:
         inverse_jacobian(z, free, prm, rhs, wk, F, H, scratch[4])
-    Jx = np.empty((m, m))
-    jacobian(z, free, prm, wk, Jx)
-    E = H @ Jx - np.eye(m)
-    u_, sv_, vt_ = np.linalg.svd(E)
-    if MODE == 3:
-        pass
-    elif MODE == 0:
-        print('V', np.ascontiguousarray(vt_[0]))
     else:
+        Jx = np.empty((m, m))
+        jacobian(z, free, prm, wk, Jx)
+        u_, sv_, vt_ = np.linalg.svd(H @ Jx - np.eye(m))
+    if MODE == 0:
+        print('V', np.ascontiguousarray(vt_[0]))
+    elif MODE != 3:
         for k in range(MODE_K):
             if MODE == 1:
                 v = np.ascontiguousarray(vt_[k])
@@ -197,9 +197,9 @@ def main() -> None:
                 f"{np.median(lag_big):.4f} ({np.percentile(lag_big, 10):.3f}) | "
                 f"{np.median(to_mean):.3f} ({np.percentile(to_mean, 10):.3f}) |"
             )
-            detail[case] = (rows, mean)
+            detail[case] = (rows, mean, iterations)
         case = "fixed, A = 0.1, B = 10, mu = 100"
-        rows, mean = detail[case]
+        rows, mean, _ = detail[case]
         print(f"\n{case}: steps by iterations, and sigma_1 of E at their start")
         print("| iterations | steps | sigma_1 median |")
         print("|---|---|---|")
@@ -217,7 +217,7 @@ def main() -> None:
         )
         print("|---|---|---|---|---|---|")
         for case in CASES:
-            base = _run(root, cache, case, args.periods, 1, 0, eps=args.friction_eps)[0]
+            base = detail[case][2]  # the statistics run: the carried H, unchanged by its diagnostics
             one = _run(root, cache, case, args.periods, 1, 1, eps=args.friction_eps)[0]
             two = _run(root, cache, case, args.periods, 1, 2, eps=args.friction_eps)[0]
             prev = _run(root, cache, case, args.periods, 2, 1, eps=args.friction_eps)[0]
