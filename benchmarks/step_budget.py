@@ -158,7 +158,7 @@ def _unit_costs(case: dict, calls: int) -> dict:
         loop(calls, *args)
         out[name] = (time.process_time() - start) / calls * 1e6
     out["update"] -= out["copies"]
-    out["inverse"] -= 0.5 * out["copies"]  # the copy of H alone (copies also copies d)
+    out["inverse"] -= out["copies"]  # its copy-in of J, about the copies of H (and the short d)
     return out
 
 
