@@ -25,15 +25,13 @@ from __future__ import annotations
 import argparse
 import os
 import re
-import shutil
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
 import numpy as np
-
-SRC = Path(__file__).resolve().parents[1] / "src"
+from _instrument import instrumented_copy
 
 CASES = {
     "fixed, A = 0.1, B = 1, mu = 1": "dict(A=0.1, B=1.0, mu_t=1.0)",
@@ -104,25 +102,16 @@ MODE_K = int(_os.environ['STALENESS_K'])
 """
 
 
-def _patch(root: Path) -> None:
-    stepper = root / "foilsweep" / "kernel" / "_stepper.py"
-    text = stepper.read_text()
-    if text.count("scratch = np.empty((6, m))") != 1:
-        raise SystemExit(f"the kernel changed: cannot instrument {stepper.name}")
-    # a seventh scratch row carries the previous step's v1
-    stepper.write_text(text.replace("scratch = np.empty((6, m))", "scratch = np.zeros((7, m))"))
-    path = root / "foilsweep" / "kernel" / "_broyden.py"
-    text = path.read_text()
-    for old, new in (
+# the stepper's scratch gets a seventh row, which carries the previous step's v1
+_PATCHES = {
+    "foilsweep/kernel/_stepper.py": [("scratch = np.empty((6, m))", "scratch = np.zeros((7, m))")],
+    "foilsweep/kernel/_broyden.py": [
         ("from ._jacobian import inverse_jacobian\n", "from ._jacobian import inverse_jacobian, jacobian\n"),
         (_HEADER, _SETTINGS),
         (_START, _INSTRUMENT),
         (_END, _REPORT),
-    ):
-        if text.count(old) != 1:
-            raise SystemExit(f"the kernel changed: cannot instrument {path.name} (looked for {old[:60]!r})")
-        text = text.replace(old, new)
-    path.write_text(text)
+    ],
+}
 
 
 def _run(root: Path, cache: Path, case: str, periods: float, mode: int, k: int = 1, eps: float = 1e-3):
@@ -165,9 +154,7 @@ def main() -> None:
     )
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
-        root = Path(tmp) / "src"
-        shutil.copytree(SRC, root, ignore=shutil.ignore_patterns("__pycache__"))
-        _patch(root)
+        root = instrumented_copy(Path(tmp), _PATCHES)
         cache = Path(tmp) / "numba"
         print(
             f"n = 64, 400 steps a period, {args.periods:g} periods, friction_eps {args.friction_eps:g}; "

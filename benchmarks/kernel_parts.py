@@ -23,10 +23,10 @@ from foilsweep.kernel._residual import N_PRM, N_ROWS, P_B, P_CA, P_CV, P_EPS2, P
 
 
 @njit
-def _evaluations(calls, z, prm, rhs, wk, F):
+def _evaluations(calls, z, free, prm, rhs, wk, F):
     g = 0.0
     for _ in range(calls):
-        g += evaluate(z, False, prm, rhs, wk, F)
+        g += evaluate(z, free, prm, rhs, wk, F)
     return g
 
 
@@ -68,7 +68,7 @@ def main(argv=None) -> None:
     d0 = 1e-4 * rng.standard_normal(n)
     scratch = (np.empty((n, n)), np.empty(n), F, np.empty(n), np.empty(n))
     parts = [
-        ("residual evaluation", _evaluations, (z, prm, rhs, wk, np.empty(n))),
+        ("residual evaluation", _evaluations, (z, False, prm, rhs, wk, np.empty(n))),
         ("good-Broyden update + copies of H and s", _updates, (H, scratch[0], d0, *scratch[1:], True)),
         ("  the copies alone", _updates, (H, scratch[0], d0, *scratch[1:], False)),
         ("H F alone", _products, (H, F, np.empty(n))),

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -32,8 +31,12 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _instrument import SRC, instrumented_copy
+from kernel_parts import _evaluations, _updates
+from numba import njit
 
-SRC = Path(__file__).resolve().parents[1] / "src"
+from foilsweep.kernel._jacobian import invert_in_place, jacobian
+from foilsweep.kernel._residual import N_PRM, N_ROWS, P_B, P_CA, P_CV, P_EPS2, P_H, P_MUF, P_MUT, evaluate
 
 CASES = {  # kernel.py's friction table, and a point of the transition band (band_staircase, periodiag)
     "fixed, A = 0.1, B = 1, mu = 1": dict(A=0.1, B=1.0, mu_t=1.0),
@@ -44,25 +47,17 @@ CASES = {  # kernel.py's friction table, and a point of the transition band (ban
 
 # the stepper's regularisation count becomes the refresh count: +1 a stale refresh, +1000 a solve that
 # refreshed once (Broyden stalled), +1e6 per fresh Jacobian of a solve that went on to Newton
-_PATCHES = (
-    ("                acc[A_REG] += 1.0\n", "                pass\n"),
-    ("            refreshed = 1\n", "            refreshed = 1\n            acc[A_REG] += 1.0\n"),
-    (
-        "            if info[5] > 0.0:\n                acc[A_STALE] = 0.0\n",
-        "            if info[5] > 0.0:\n                acc[A_STALE] = 0.0\n"
-        "                acc[A_REG] += 1000.0 if info[5] == 1.0 else 1000000.0 * info[5]\n",
-    ),
-)
-
-
-def _instrumented(root: Path) -> None:
-    path = root / "foilsweep" / "kernel" / "_stepper.py"
-    text = path.read_text()
-    for old, new in _PATCHES:
-        if text.count(old) != 1:
-            raise SystemExit(f"the kernel changed: cannot instrument {path.name} (looked for {old[:50]!r})")
-        text = text.replace(old, new)
-    path.write_text(text)
+_PATCHES = {
+    "foilsweep/kernel/_stepper.py": [
+        ("                acc[A_REG] += 1.0\n", "                pass\n"),
+        ("            refreshed = 1\n", "            refreshed = 1\n            acc[A_REG] += 1.0\n"),
+        (
+            "            if info[5] > 0.0:\n                acc[A_STALE] = 0.0\n",
+            "            if info[5] > 0.0:\n                acc[A_STALE] = 0.0\n"
+            "                acc[A_REG] += 1000.0 if info[5] == 1.0 else 1000000.0 * info[5]\n",
+        ),
+    ]
+}
 
 
 def _counts(root: Path, cache: Path, case: dict, periods: float) -> dict:
@@ -80,48 +75,24 @@ def _counts(root: Path, cache: Path, case: dict, periods: float) -> dict:
     return {key: value / steps for key, value in per_step.items()}
 
 
+@njit
+def _jacobians(calls, z, free, prm, wk, J):
+    for _ in range(calls):
+        jacobian(z, free, prm, wk, J)
+
+
+@njit
+def _inverses(calls, J0, A):
+    ok = 0
+    for _ in range(calls):
+        A[:, :] = J0
+        ok += invert_in_place(A)
+    return ok
+
+
 def _unit_costs(case: dict, calls: int) -> dict:
     """CPU microseconds of one evaluate, one good-Broyden update (with its H F), one structured Jacobian and
     one Gauss-Jordan inverse (its copy-in subtracted), at n = 64 and the case's B, mu."""
-    from numba import njit
-
-    from foilsweep.kernel._broyden import _broyden_step
-    from foilsweep.kernel._jacobian import invert_in_place, jacobian
-    from foilsweep.kernel._residual import N_PRM, N_ROWS, P_B, P_CA, P_CV, P_EPS2, P_H, P_MUF, P_MUT, evaluate
-
-    @njit
-    def evaluations(k, z, free, prm, rhs, wk, F):
-        g = 0.0
-        for _ in range(k):
-            g += evaluate(z, free, prm, rhs, wk, F)
-        return g
-
-    @njit
-    def updates(k, H0, H, d0, d, F, p, sH):
-        for _ in range(k):
-            H[:, :] = H0
-            d[:] = d0
-            _broyden_step(H, d, F, p, sH)
-
-    @njit
-    def copies(k, H0, H, d0, d):
-        for _ in range(k):
-            H[:, :] = H0
-            d[:] = d0
-
-    @njit
-    def jacobians(k, z, free, prm, wk, J):
-        for _ in range(k):
-            jacobian(z, free, prm, wk, J)
-
-    @njit
-    def inverses(k, J0, A):
-        ok = 0
-        for _ in range(k):
-            A[:, :] = J0
-            ok += invert_in_place(A)
-        return ok
-
     free = case.get("base") == "free"
     n = 64
     m = n + 1 if free else n
@@ -144,12 +115,12 @@ def _unit_costs(case: dict, calls: int) -> dict:
     H, A = np.empty((m, m)), np.empty((m, m))
     d0 = 1e-4 * rng.standard_normal(m)
     d, p, sH = np.empty(m), np.empty(m), np.empty(m)
-    loops = {
-        "eval": (evaluations, (z, free, prm, rhs, wk, np.empty(m))),
-        "update": (updates, (H0, H, d0, d, F, p, sH)),
-        "copies": (copies, (H0, H, d0, d)),
-        "jacobian": (jacobians, (z, free, prm, wk, np.empty((m, m)))),
-        "inverse": (inverses, (J, A)),
+    loops = {  # kernel_parts.py's loops for the evaluation and the update (with and without its copies)
+        "eval": (_evaluations, (z, free, prm, rhs, wk, np.empty(m))),
+        "update": (_updates, (H0, H, d0, d, F, p, sH, True)),
+        "copies": (_updates, (H0, H, d0, d, F, p, sH, False)),
+        "jacobian": (_jacobians, (z, free, prm, wk, np.empty((m, m)))),
+        "inverse": (_inverses, (J, A)),
     }
     out = {}
     for name, (loop, args) in loops.items():
@@ -177,9 +148,7 @@ def main() -> None:
     ap.add_argument("--calls", type=int, default=2000, help="calls per unit-cost loop")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
-        root = Path(tmp) / "src"
-        shutil.copytree(SRC, root, ignore=shutil.ignore_patterns("__pycache__"))
-        _instrumented(root)
+        root = instrumented_copy(Path(tmp), _PATCHES)
         cache = Path(tmp) / "numba"
         counts = {label: _counts(root, cache, case, args.periods) for label, case in CASES.items()}
     from foilsweep import simulate
