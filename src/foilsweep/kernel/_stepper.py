@@ -213,11 +213,18 @@ def _subdivided_step(k, dt, A, pitch, pitch_phase, eps, mu_t, mu_f, tol, maxit, 
     for level in range(1, max_level + 1):
         M = 2**level
         hs = dt / M
-        sp[:] = hist_pos
-        sv[:] = hist_vel
-        zs[0] = hist_z[0]
-        zs[1] = hist_z[1]
-        acc_try[:] = acc
+        # element loops, not slice assignments: those compile numba's broadcasting and its shape-error
+        # message formatting, about a fifth of the kernel's compile time from an empty cache
+        for a in range(2):
+            for c in range(2):
+                for j in range(n1):
+                    sp[a, c, j] = hist_pos[a, c, j]
+                    sv[a, c, j] = hist_vel[a, c, j]
+        for a in range(2):
+            for i in range(m):
+                zs[a, i] = hist_z[a, i]
+        for i in range(acc.size):
+            acc_try[i] = acc[i]
         ok = True
         for j in range(1, M + 1):
             t = (k - 1) * dt + j * hs
@@ -244,7 +251,8 @@ def _subdivided_step(k, dt, A, pitch, pitch_phase, eps, mu_t, mu_f, tol, maxit, 
             _accumulate(acc_try, wk, info[4], h, hs, eps, mu_t, mu_f, prm)
             _push_state(sp, sv, zs, wk, z)
         if ok:
-            acc[:] = acc_try
+            for i in range(acc.size):
+                acc[i] = acc_try[i]
             info[0] = iters
             info[1] = nev
             return M
