@@ -17,7 +17,7 @@ import pytest
 
 import foilsweep
 from foilsweep.dynamics import lyapunov, renormalise, separation
-from foilsweep.restart import RestartState
+from foilsweep.restart import RESTART_FIELDS, RestartState
 
 PERIODIC = dict(A=0.1, B=1.0, mu_t=1.0, base="fixed")
 BAND = dict(A=0.3, B=0.45, mu_t=1.0, base="fixed")
@@ -72,6 +72,67 @@ def test_reference_is_the_plain_run_bit_for_bit():
     plain = foilsweep.simulate(**PERIODIC, **SMALL, periods=6, tol=1e-9)
     for name in ("restart_position", "restart_velocity", "restart_unknowns"):
         assert np.array_equal(r.reference[name].values, plain[name].values)
+
+
+@pytest.mark.parametrize(
+    "case",
+    [
+        dict(BAND),
+        dict(A=0.1, B=1.0, mu_t=1.0, mu_f=0.5, base="free"),
+        dict(A=0.1, B=0.05, mu_t=0.1, leading_edge="pinned"),
+    ],
+    ids=["band", "free", "pinned"],
+)
+def test_lyapunov_is_the_simulate_loop_bit_for_bit(case):
+    # lyapunov runs all but its last period on the kernel's states (simulate._advance), not through
+    # simulate: the Benettin loop of the public pieces (simulate, renormalise, separation) must give the
+    # same growth, section and final states to the last bit
+    from foilsweep.dynamics import _perturbed, benettin
+
+    kw = dict(SMALL, tol=1e-9, save_every=SMALL["steps_per_period"])
+    r = lyapunov(**case, **SMALL, periods=4, transient=2, align=1, blocks=2)
+    ref = foilsweep.simulate(**case, periods=2, **kw)
+    section = []
+
+    def step_reference(state):
+        out = foilsweep.simulate(restart=state, periods=1, **kw)
+        section.append([float(out.y.values[-1, -1]), float(out.y_t.values[-1, -1])])
+        return out
+
+    def step_twin(state):
+        return foilsweep.simulate(restart=state, periods=1, **kw)
+
+    twin = _perturbed(ref, 1e-6)
+    growth, ref, twin = benettin(step_reference, step_twin, ref, twin, separation, renormalise, 1e-6, 5)
+    np.testing.assert_array_equal(np.concatenate([r.aligning, r.growth]), growth)
+    np.testing.assert_array_equal(r.section, np.array(section))
+    for name in RestartState.of(ref).dataset.data_vars:
+        np.testing.assert_array_equal(r.reference[name].values, ref[name].values)
+        np.testing.assert_array_equal(r.twin[name].values, twin[name].values)
+    np.testing.assert_array_equal(r.twin.kappa.values, twin.kappa.values)
+    assert r.reference.attrs["restart_step"] == ref.attrs["restart_step"]
+
+
+def test_advance_is_simulate_bit_for_bit_and_fails_like_it():
+    from foilsweep.simulate import _advance, _plan, _state_dataset
+
+    start = foilsweep.simulate(**BAND, **SMALL, periods=1.5)
+    values, nsteps = _plan(start, periods=0.75)
+    state = _advance(values, nsteps, RestartState.of(start).solver_state())
+    plain = foilsweep.simulate(restart=start, periods=0.75)
+    assert (state.step, state.t) == (plain.attrs["restart_step"], plain.attrs["restart_t"])
+    again = RestartState(_state_dataset(state)).solver_state()  # a valid restart state, the same arrays
+    for name in RESTART_FIELDS:
+        np.testing.assert_array_equal(getattr(again, name.removeprefix("restart_")), plain[name].values)
+    # a run that fails (the whip of A = 0.3, B = 0.05 stalls at t = 1.34 at these numerics): the same error
+    whip = dict(A=0.3, B=0.05, mu_t=1.0, n=32, steps_per_period=100)
+    start = foilsweep.simulate(**whip, periods=1)
+    values, nsteps = _plan(start, periods=1)
+    with pytest.raises(foilsweep.ConvergenceError) as fast:
+        _advance(values, nsteps, RestartState.of(start).solver_state())
+    with pytest.raises(foilsweep.ConvergenceError) as slow:
+        foilsweep.simulate(restart=start, periods=1)
+    assert str(fast.value) == str(slow.value) and fast.value.step == slow.value.step > 100
 
 
 def test_renormalisation_is_exact():

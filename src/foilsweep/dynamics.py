@@ -54,8 +54,8 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from .restart import RestartState
-from .simulate import simulate
+from .restart import RestartState, SolverState
+from .simulate import _advance, _plan, _state_dataset, simulate
 
 __all__ = [
     "DYNAMICS_CLASSES",
@@ -111,17 +111,19 @@ class LyapunovResult:
         return np.cumsum(self.growth) / np.arange(1, self.growth.size + 1)
 
 
-def _curvature_state(state: xr.Dataset) -> np.ndarray:
+def _curvature_state(state: xr.Dataset | SolverState) -> np.ndarray:
     """(z, z_t / 2 pi) at the state's time, z the unknowns 0..n-1 (not the free base's X0)."""
     n = int(state.attrs["n"])
     dt = 1.0 / int(state.attrs["steps_per_period"])
-    z = np.asarray(state["restart_unknowns"].values, dtype=float)[:, :n]
+    unknowns = state.unknowns if isinstance(state, SolverState) else state["restart_unknowns"].values
+    z = np.asarray(unknowns, dtype=float)[:, :n]
     rate = (3.0 * z[0] - 4.0 * z[1] + z[2]) / (2.0 * dt)
     return np.concatenate([z[0], rate / (2.0 * math.pi)])
 
 
 def separation(reference: xr.Dataset | RestartState, twin: xr.Dataset | RestartState) -> float:
-    """Distance of two solver states in the module's state norm (curvature units)."""
+    """Distance of two solver states in the module's state norm (curvature units). (Also takes the checked
+    ``restart.SolverState`` of either.)"""
     a, b = (x.dataset if isinstance(x, RestartState) else x for x in (reference, twin))
     diff = _curvature_state(b) - _curvature_state(a)
     n = int(a.attrs["n"])
@@ -146,6 +148,26 @@ def renormalise(reference: xr.Dataset, twin: xr.Dataset, d0: float) -> xr.Datase
         w = np.asarray(twin[name].values, dtype=float)
         out[name] = (ref[name].dims, r + factor * (w - r), ref[name].attrs)
     return out
+
+
+def _renormalised(reference: SolverState, twin: SolverState, d0: float) -> SolverState:
+    """:func:`renormalise` for the kernel's states (``simulate._advance``): the same arithmetic, so the same
+    bits, and the reference's attributes, inverse Jacobian, levels and accumulators (copies)."""
+    d = separation(reference, twin)
+    if not (d > 0.0 and math.isfinite(d)):
+        raise ValueError(f"twin and reference are {d!r} apart: nothing to renormalise")
+    factor = d0 / d
+    moved = [r + factor * (w - r) for r, w in
+             ((reference.position, twin.position), (reference.velocity, twin.velocity),
+              (reference.unknowns, twin.unknowns))]  # fmt: skip
+    return reference._replace(
+        position=moved[0],
+        velocity=moved[1],
+        unknowns=moved[2],
+        inverse_jacobian=reference.inverse_jacobian.copy(),
+        levels=reference.levels.copy(),
+        accumulators=reference.accumulators.copy(),
+    )
 
 
 def _perturbed(reference: xr.Dataset, d0: float) -> xr.Dataset:
@@ -269,8 +291,11 @@ def _check_benettin(d0, periods, transient, align, blocks) -> None:
         raise ValueError(f"blocks must be an integer in [2, periods], got {blocks!r}")
 
 
-def _free_end_now(trajectory: xr.Dataset) -> np.ndarray:
-    """The free end's (y, y_t) at the trajectory's last saved time."""
+def _free_end_now(trajectory: xr.Dataset | SolverState) -> np.ndarray:
+    """The free end's (y, y_t) at the trajectory's last saved time (a state's: its newest history level,
+    the same numbers as the last step's saved row)."""
+    if isinstance(trajectory, SolverState):
+        return np.array([float(trajectory.position[0, 1, -1]), float(trajectory.velocity[0, 1, -1])])
     return np.array([float(trajectory["y"].values[-1, -1]), float(trajectory["y_t"].values[-1, -1])])
 
 
@@ -295,10 +320,11 @@ def lyapunov(
     ``transient=0`` starts measuring right there), then ``periods`` Benettin periods of reference and twin
     (see the module's docstring for the method, the state norm and how friction affects it).
     ``simulate_kwargs`` go to every ``simulate`` call (n, steps_per_period, base, friction_eps, tol, ...).
-    Cost: reference and twin over ``align + periods`` plus the transient once, one ``simulate`` call per
-    period each (about 10 ms overhead a call): measured 1.7x a plain run of the same length at the same
-    ``tol`` with a transient as long as the measurement, 2.6x with a short one; the tight ``tol`` itself
-    costs about 2x the default's (docs/analysis.md).
+    Cost: reference and twin over ``align + periods`` plus the transient once, the kernel stepping one
+    period a call for each on its own states (no Dataset a period; the last period through ``simulate``,
+    so that ``reference`` and ``twin`` are trajectories): the steps themselves plus 5-16 % (band point,
+    20 counted periods; benchmarks/lyapunov_loop.py), where one ``simulate`` call a period had cost 9-55 %
+    more; the tight ``tol`` itself costs about 2x the default's (docs/analysis.md).
 
     ValueError (naming the argument) for d0 <= 0, periods < 2, transient < 0 or blocks outside 2..periods.
     """
@@ -323,17 +349,34 @@ def lyapunov(
         if isinstance(ref, RestartState):
             ref = ref.dataset
     section = []  # the reference's free end (y, y_t) after every period: its stroboscopic section
+    # Every period but the last runs on the kernel's own states (simulate._advance: the same steps, bit for
+    # bit, without a Dataset a call); the last through simulate, so that reference and twin are trajectories
+    values, nsteps = _plan(ref, periods=1, **kw)
+    count = align + periods
+    calls = {"reference": 0, "twin": 0}
+
+    def advance(state, who):
+        calls[who] += 1
+        if calls[who] == count:
+            state = _state_dataset(state) if isinstance(state, SolverState) else state
+            return simulate(restart=state, periods=1, **kw)
+        if not isinstance(state, SolverState):
+            state = RestartState.of(state).solver_state()
+        return _advance(values, nsteps, state)
 
     def step_twin(state):
-        return simulate(restart=state, periods=1, **kw)
+        return advance(state, "twin")
 
     def step_reference(state):
-        out = simulate(restart=state, periods=1, **kw)
+        out = advance(state, "reference")
         section.append(_free_end_now(out))
         return out
 
+    def renormalise_to(reference, twin, size):
+        return _renormalised(reference, twin, size)
+
     growth, ref, twin = benettin(
-        step_reference, step_twin, ref, _perturbed(ref, d0), separation, renormalise, d0, align + periods
+        step_reference, step_twin, ref, _perturbed(ref, d0), separation, renormalise_to, d0, count
     )
     mean, error = block_estimate(growth[align:], blocks)
     seconds = time.perf_counter() - started

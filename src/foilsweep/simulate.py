@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import inspect
 import math
 from collections.abc import Callable
 from datetime import datetime, timezone
@@ -28,7 +29,7 @@ from .kernel._broyden import (
 from .metadata import REFERENCE, VERSION
 from .parameters import default_save_every
 from .resources import available_memory, format_bytes, trajectory_bytes
-from .restart import RestartState, SolverState
+from .restart import RESTART_FIELDS, RestartState, SolverState
 from .settle import SettleMonitor, check_settle, settle_attrs
 
 ArrayLike = np.ndarray | Callable[[np.ndarray], np.ndarray] | None
@@ -187,14 +188,10 @@ def simulate(
 
     Every argument's type, default and bounds are declared once, in :mod:`foilsweep.parameters`.
     """
-    local = locals()  # the arguments, before any other name is bound
-    given = {p.name: local[p.name] for p in parameters.declared() if p.name in local}
-    given, prev = _resolve_restart(given, restart, kappa0, kappa_t0)
-    values, nsteps, settle = _validate(given, settle, prev)
+    values, nsteps, settle, prev = _prepare(locals(), restart, kappa0, kappa_t0, settle)
     n, steps_per_period, save_every = values["n"], values["steps_per_period"], values["save_every"]
     dt = 1.0 / steps_per_period
-    A = values["A"]
-    eps = values["friction_eps"] * (2.0 * math.pi * A if A > 0 else 1.0)
+    eps = _regularisation(values)
     s = np.linspace(0.0, 1.0, n + 1)
 
     start = _initial_state(values, prev, kappa0, kappa_t0, s, dt)
@@ -209,6 +206,68 @@ def simulate(
     attrs = _attributes(values, dt, eps, start.t)
     attrs.update(settle_attrs(settle, verdict, nsteps / steps_per_period, monitor))
     return _dataset(t, s, fields, scalars, ints, attrs, start, start.k + nsteps, t_end, prev)
+
+
+def _prepare(arguments: dict, restart, kappa0, kappa_t0, settle):
+    """simulate's arguments (its locals, before any other name is bound) resolved against the restart and
+    checked: the values, the run's length in steps, the settle options and the restart's checked state."""
+    given = {p.name: arguments[p.name] for p in parameters.declared() if p.name in arguments}
+    given, prev = _resolve_restart(given, restart, kappa0, kappa_t0)
+    values, nsteps, settle = _validate(given, settle, prev)
+    return values, nsteps, settle, prev
+
+
+def _regularisation(values: dict) -> float:
+    """The friction law's eps: friction_eps times the heave's velocity scale 2 pi A (1 when A = 0)."""
+    A = values["A"]
+    return values["friction_eps"] * (2.0 * math.pi * A if A > 0 else 1.0)
+
+
+# ------------------------------------------------------------------ many short runs (Lyapunov twins)
+
+
+def _plan(restart, **kwargs) -> tuple[dict, int]:
+    """The checked values and steps of ``simulate(restart=restart, **kwargs)`` (no settle, no initial
+    shape): what :func:`_advance` runs. ValueError as simulate's for a bad argument."""
+    bound = inspect.signature(simulate).bind(restart=restart, **kwargs)
+    bound.apply_defaults()
+    values, nsteps, _, _ = _prepare(bound.arguments, restart, None, None, None)
+    return values, nsteps
+
+
+def _advance(values: dict, nsteps: int, state: SolverState) -> SolverState:
+    """The solver state ``nsteps`` steps after ``state``, run with the ``values`` of :func:`_plan`: the
+    steps of ``simulate(restart=state, ...)`` bit for bit (the same kernel calls on the same arrays), without
+    its trajectory, attributes or restart checks. For loops of many short runs from states the kernel itself
+    made (``dynamics.lyapunov``'s reference and twin, one period a call), where building and checking the
+    Datasets was about 10 ms a call: half of a Lyapunov run at n = 32, 200 steps a period. ``state.attrs``
+    is passed on unchanged (its restart_step / restart_t are the input's; ``step`` and ``t`` are the truth).
+    ConvergenceError as simulate's."""
+    n, steps_per_period, save_every = values["n"], values["steps_per_period"], values["save_every"]
+    dt = 1.0 / steps_per_period
+    start = _initial_state(values, state, None, None, None, dt)
+    out = _allocate(start, nsteps, save_every, n)
+    done, _, _, _ = _step(values, None, start, out, nsteps, dt, _regularisation(values), None)
+    return SolverState(state.attrs, start.position, start.velocity, start.unknowns, start.inverse_jacobian,
+                       start.levels, start.accumulators, start.k + done, start.t + done * dt)  # fmt: skip
+
+
+def _state_dataset(state: SolverState) -> xr.Dataset:
+    """A SolverState as the restart Dataset ``simulate(restart=)`` takes (its restart_* variables, its
+    attributes with restart_step and restart_t at the state's)."""
+    attrs = dict(state.attrs, restart_step=int(state.step), restart_t=float(state.t))
+    dims = {
+        "restart_position": ("history", "component", "s"),
+        "restart_velocity": ("history", "component", "s"),
+        "restart_unknowns": ("zhistory", "unknown"),
+        "restart_inverse_jacobian": ("unknown", "unknown_"),
+        "restart_levels": ("level",),
+        "restart_accumulators": ("accumulator",),
+    }
+    arrays = (state.position, state.velocity, state.unknowns, state.inverse_jacobian, state.levels,
+              state.accumulators)  # fmt: skip
+    data = {name: (dims[name], a) for name, a in zip(RESTART_FIELDS, arrays, strict=True)}
+    return xr.Dataset(data, attrs=attrs)
 
 
 # ------------------------------------------------------------------------------------------ the steps
