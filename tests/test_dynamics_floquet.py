@@ -234,3 +234,27 @@ def test_characterise_a_periodic_and_a_chaotic_foil():
         assert c.lyapunov.lyapunov - 3 * c.lyapunov.lyapunov_error > 0
         assert c.rotation.samples == 21 + 43 and c.floquet is None
         np.testing.assert_array_equal(section(ds, 20)[-1], section(ds)[-1])
+
+
+@pytest.mark.parametrize("base", ["fixed", "free"])
+def test_floquet_is_the_simulate_loop_bit_for_bit(base):
+    # floquet runs its twins on the kernel's states (simulate._advance), not through simulate: Arnoldi on
+    # the map's action through simulate (the public pieces) must give the same Ritz values to the last bit
+    from foilsweep.dynamics import _displaced, _perturbed, _state_vector
+    from foilsweep.restart import RestartState
+
+    case = dict(A=0.1, B=1.0, mu_t=1.0, mu_f=0.5, base=base, n=16, steps_per_period=100)
+    r = floquet(**case, period=1, transient=10, krylov=6)
+    kw = dict(n=16, steps_per_period=100, tol=1e-9, save_every=100)
+    ref = RestartState.of(foilsweep.simulate(**case, periods=10, tol=1e-9)).dataset
+    fx = _state_vector(foilsweep.simulate(restart=ref, periods=1, **kw))
+    x = _state_vector(ref)
+    eps = 1e-6 * math.sqrt(x.size)
+
+    def apply(v):
+        twin = foilsweep.simulate(restart=_displaced(ref, eps * v), periods=1, **kw)
+        return (_state_vector(twin) - fx) / eps
+
+    eig = arnoldi(apply, _state_vector(_perturbed(ref, 1.0)) - x, 6, rtol=1e-8)
+    np.testing.assert_array_equal(r.multipliers, eig.values)
+    np.testing.assert_array_equal(r.residuals, eig.residuals)

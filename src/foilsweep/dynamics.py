@@ -474,15 +474,22 @@ class FloquetResult:
 _WEIGHTS = {"restart_position": 1.0, "restart_velocity": 1.0 / (2.0 * math.pi), "restart_unknowns": 1.0}
 
 
-def _state_vector(state: xr.Dataset) -> np.ndarray:
+def _field(state: xr.Dataset | SolverState, name: str) -> np.ndarray:
+    """A restart_* field of a restart Dataset or of the kernel's state (``simulate._advance``)."""
+    if isinstance(state, SolverState):
+        return getattr(state, name.removeprefix("restart_"))
+    return state[name].values
+
+
+def _state_vector(state: xr.Dataset | SolverState) -> np.ndarray:
     """The solver state as one vector (every history level of positions, velocities and unknowns; velocities
     divided by 2 pi), in the body frame for a free base (x and X0 less the leading edge's x now), so that a
     swimmer's drift is not a change of state."""
     parts = []
     free = state.attrs.get("base") == "free"
-    x_le = float(state["restart_position"].values[0, 0, 0]) if free else 0.0
+    x_le = float(_field(state, "restart_position")[0, 0, 0]) if free else 0.0
     for name, weight in _WEIGHTS.items():
-        a = np.array(state[name].values, dtype=float)
+        a = np.array(_field(state, name), dtype=float)
         if free and name == "restart_position":
             a[:, 0, :] -= x_le
         if free and name == "restart_unknowns":
@@ -502,6 +509,18 @@ def _displaced(state: xr.Dataset, delta: np.ndarray) -> xr.Dataset:
         start += a.size
         out[name] = (out[name].dims, a + part, out[name].attrs)
     return out
+
+
+def _displaced_state(state: SolverState, delta: np.ndarray) -> SolverState:
+    """:func:`_displaced` for the kernel's state: the same arithmetic (so the same bits), the rest copied."""
+    moved, start = {}, 0
+    for name, weight in _WEIGHTS.items():
+        a = np.asarray(_field(state, name), dtype=float)
+        part = delta[start : start + a.size].reshape(a.shape) / weight
+        start += a.size
+        moved[name.removeprefix("restart_")] = a + part
+    return state._replace(**moved, inverse_jacobian=state.inverse_jacobian.copy(), levels=state.levels.copy(),
+                          accumulators=state.accumulators.copy())  # fmt: skip
 
 
 def floquet(
@@ -535,7 +554,8 @@ def floquet(
     use ``tol`` (1e-9, for the reason :func:`lyapunov` does). The leading multiplier is the largest-modulus
     Ritz value; its kind is complex when its imaginary part exceeds its residual estimate. Cost: one run
     of N periods per Krylov vector plus one (measured for a P1: 8 vectors at n = 16, 12 at n = 64), against
-    ``align + periods`` twin periods for :func:`lyapunov`.
+    ``align + periods`` twin periods for :func:`lyapunov`; the twins run on the kernel's state
+    (``simulate._advance``, the same bits as through ``simulate``, without a Dataset a run).
     """
     if isinstance(d0, bool) or not isinstance(d0, (int, float)) or not (math.isfinite(d0) and d0 > 0):
         raise ValueError(f"d0 must be a positive finite number, got {d0!r}")
@@ -579,10 +599,12 @@ def floquet(
     fx = _state_vector(mapped)
     eps = d0 * math.sqrt(x.size)
 
+    # each twin on the kernel's state (simulate._advance: simulate's steps bit for bit, no Dataset a call)
+    values, nsteps = _plan(ref, periods=int(period), **kw)
+    base = RestartState(ref).solver_state()
+
     def apply(v):
-        return (
-            _state_vector(simulate(restart=_displaced(ref, eps * v), periods=int(period), **kw)) - fx
-        ) / eps
+        return (_state_vector(_advance(values, nsteps, _displaced_state(base, eps * v))) - fx) / eps
 
     v0 = _state_vector(_perturbed(ref, 1.0)) - x
     eig = arnoldi(apply, v0, int(krylov), rtol=rtol)
