@@ -15,7 +15,11 @@ The model, per step: evaluations x t_eval + iterations x t_update + refreshes x 
 it is printed beside the measured time per step so that what it leaves out (the predictor, the time
 formulas, the saving, Newton's line search products) shows as the difference.
 
-Run:  .venv/bin/python benchmarks/step_budget.py [--periods P] [--repeats R]
+Run:  .venv/bin/python benchmarks/step_budget.py [--periods P] [--repeats R] [--stale-limits 10,20,80]
+
+``--stale-limits``: the mu = 100 row counted again with each ``STALE_LIMIT`` (a patched copy each), priced
+with this run's unit costs, and the refresh cost at which it would be 2x the first row: how cheap a refresh
+must become for the friction target, and at which limit.
 
 Prints tables, asserts nothing.
 """
@@ -146,7 +150,14 @@ def main() -> None:
     ap.add_argument("--periods", type=float, default=10.0)
     ap.add_argument("--repeats", type=int, default=3, help="timed runs and unit-cost loops per case")
     ap.add_argument("--calls", type=int, default=2000, help="calls per unit-cost loop")
+    ap.add_argument(
+        "--stale-limits",
+        default="",
+        help="comma-separated STALE_LIMIT values: the mu = 100 row's counts with each, and the refresh cost "
+        "at which that row would be 2x the first",
+    )
     args = ap.parse_args()
+    limits = [float(x) for x in args.stale_limits.split(",") if x.strip()]
     with tempfile.TemporaryDirectory() as tmp:
         root = instrumented_copy(Path(tmp), _PATCHES)
         cache = Path(tmp) / "numba"
@@ -201,6 +212,39 @@ def main() -> None:
         "\n'with refreshes free' subtracts each row's modelled refresh time (the first row's too): what a "
         "refresh of no cost would leave"
     )
+    if limits:
+        _stale_limits(limits, rows, args.periods)
+
+
+#: the row the --stale-limits table is about, and the stepper's line it patches
+_STIFF = "fixed, A = 0.1, B = 10, mu = 100"
+_LIMIT_LINE = "FRESH_ITERATIONS, STALE_LIMIT = 2.0, 80.0"
+
+
+def _stale_limits(limits: list[float], rows: dict, periods: float) -> None:
+    """The mu = 100 row's counts with each STALE_LIMIT (the kernel's is 80), priced with this run's unit costs
+    and its part the model leaves out (predictor, time formulas, saving: measured minus modelled at 80), and
+    the refresh cost (structured Jacobian plus inverse) at which the row would be 2x the first row."""
+    measured, c80, u, r80 = rows[_STIFF]
+    refresh = u["jacobian"] + u["inverse"]
+    rest = measured - (c80["nev"] * u["eval"] + c80["it"] * u["update"] + r80 * refresh)
+    target = 2.0 * next(iter(rows.values()))[0]
+    print(f"\nThe {_STIFF} row with other STALE_LIMITs (the kernel's: 80; a refresh costs {refresh:.0f} us "
+          f"now; 2x the first row is {target:.1f} us)")  # fmt: skip
+    print("| STALE_LIMIT | iterations/step | evaluations/step | refreshes a period | modelled us/step | "
+          "refresh cost for 2x (us) |")  # fmt: skip
+    print("|---|---|---|---|---|---|")
+    for limit in limits:
+        patches = {k: list(v) for k, v in _PATCHES.items()}
+        changed = _LIMIT_LINE.replace("80.0", repr(limit))
+        patches["foilsweep/kernel/_stepper.py"].append((_LIMIT_LINE, changed))
+        with tempfile.TemporaryDirectory() as tmp:
+            root = instrumented_copy(Path(tmp), patches)
+            c = _counts(root, Path(tmp) / "numba", CASES[_STIFF], periods)
+        r = c["stale"] + c["stall"] + c["newton"]
+        base = rest + c["nev"] * u["eval"] + c["it"] * u["update"]
+        print(f"| {limit:g} | {c['it']:.2f} | {c['nev']:.2f} | {400 * r:.1f} | {base + r * refresh:.1f} | "
+              f"{(target - base) / r:.0f} |")  # fmt: skip
 
 
 if __name__ == "__main__":
