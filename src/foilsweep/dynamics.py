@@ -372,11 +372,8 @@ def lyapunov(
         section.append(_free_end_now(out))
         return out
 
-    def renormalise_to(reference, twin, size):
-        return _renormalised(reference, twin, size)
-
     growth, ref, twin = benettin(
-        step_reference, step_twin, ref, _perturbed(ref, d0), separation, renormalise_to, d0, count
+        step_reference, step_twin, ref, _perturbed(ref, d0), separation, _renormalised, d0, count
     )
     mean, error = block_estimate(growth[align:], blocks)
     seconds = time.perf_counter() - started

@@ -256,17 +256,9 @@ def _state_dataset(state: SolverState) -> xr.Dataset:
     """A SolverState as the restart Dataset ``simulate(restart=)`` takes (its restart_* variables, its
     attributes with restart_step and restart_t at the state's)."""
     attrs = dict(state.attrs, restart_step=int(state.step), restart_t=float(state.t))
-    dims = {
-        "restart_position": ("history", "component", "s"),
-        "restart_velocity": ("history", "component", "s"),
-        "restart_unknowns": ("zhistory", "unknown"),
-        "restart_inverse_jacobian": ("unknown", "unknown_"),
-        "restart_levels": ("level",),
-        "restart_accumulators": ("accumulator",),
-    }
     arrays = (state.position, state.velocity, state.unknowns, state.inverse_jacobian, state.levels,
               state.accumulators)  # fmt: skip
-    data = {name: (dims[name], a) for name, a in zip(RESTART_FIELDS, arrays, strict=True)}
+    data = {name: (_RESTART_DIMS[name], a) for name, a in zip(RESTART_FIELDS, arrays, strict=True)}
     return xr.Dataset(data, attrs=attrs)
 
 
@@ -561,6 +553,17 @@ def _initial_snapshot(hist_pos, hist_vel, kappa0, B, theta0):
     return f, sc
 
 
+#: the dimensions of the restart_* variables (RESTART_FIELDS) in a trajectory
+_RESTART_DIMS = {
+    "restart_position": ("history", "component", "s"),
+    "restart_velocity": ("history", "component", "s"),
+    "restart_unknowns": ("zhistory", "unknown"),
+    "restart_inverse_jacobian": ("unknown", "unknown_"),
+    "restart_levels": ("level",),
+    "restart_accumulators": ("accumulator",),
+}
+
+
 def _dataset(t, s, fields, scalars, ints, attrs, start: _Start, k_end, t_end, prev: SolverState | None):
     data = {}
     for i, (name, (long_name, units)) in enumerate(_FIELDS.items()):
@@ -571,12 +574,10 @@ def _dataset(t, s, fields, scalars, ints, attrs, start: _Start, k_end, t_end, pr
         data[name] = (("t",), ints[:, i], {"long_name": long_name, "units": units})
     # the state the kernel left in the start's arrays: what restart= continues from (RestartState)
     state = {"long_name": "solver state for restart=", "units": "1"}
-    data["restart_position"] = (("history", "component", "s"), start.position, state)
-    data["restart_velocity"] = (("history", "component", "s"), start.velocity, state)
-    data["restart_unknowns"] = (("zhistory", "unknown"), start.unknowns, state)
-    data["restart_inverse_jacobian"] = (("unknown", "unknown_"), start.inverse_jacobian, state)
-    data["restart_levels"] = (("level",), start.levels, state)
-    data["restart_accumulators"] = (("accumulator",), start.accumulators, state)
+    arrays = (start.position, start.velocity, start.unknowns, start.inverse_jacobian, start.levels,
+              start.accumulators)  # fmt: skip
+    for name, a in zip(RESTART_FIELDS, arrays, strict=True):
+        data[name] = (_RESTART_DIMS[name], a, state)
     coords = {
         "t": ("t", t, {"long_name": "time", "units": "heave periods"}),
         "s": ("s", s, {"long_name": "arclength from the leading edge", "units": "1"}),
