@@ -113,6 +113,16 @@ def test_lyapunov_is_the_simulate_loop_bit_for_bit(case):
     assert r.reference.attrs["restart_step"] == ref.attrs["restart_step"]
 
 
+def test_lyapunov_passes_progress_to_every_period_of_both_trajectories():
+    # progress= goes to every simulate call, as before the kernel-state loop: the transient's, then each
+    # period's of reference and twin (simulate calls it at the end of each chunk, here one period)
+    calls = []
+    lyapunov(**PERIODIC, n=16, steps_per_period=50, periods=3, transient=1, align=1, blocks=2,
+             progress=lambda t, t_end: calls.append((t, t_end)))  # fmt: skip
+    assert len(calls) == 1 + 2 * 4
+    assert calls[0] == (1.0, 1.0) and calls[1:3] == [(2.0, 2.0), (2.0, 2.0)] and calls[-1] == (5.0, 5.0)
+
+
 def test_advance_is_simulate_bit_for_bit_and_fails_like_it():
     from foilsweep.simulate import _advance, _plan, _state_dataset
 

@@ -362,7 +362,7 @@ def lyapunov(
             return simulate(restart=state, periods=1, **kw)
         if not isinstance(state, SolverState):
             state = RestartState.of(state).solver_state()
-        return _advance(values, nsteps, state)
+        return _advance(values, nsteps, state, kw.get("progress"))
 
     def step_twin(state):
         return advance(state, "twin")
@@ -601,7 +601,8 @@ def floquet(
     base = RestartState(ref).solver_state()
 
     def apply(v):
-        return (_state_vector(_advance(values, nsteps, _displaced_state(base, eps * v))) - fx) / eps
+        twin = _advance(values, nsteps, _displaced_state(base, eps * v), kw.get("progress"))
+        return (_state_vector(twin) - fx) / eps
 
     v0 = _state_vector(_perturbed(ref, 1.0)) - x
     eig = arnoldi(apply, v0, int(krylov), rtol=rtol)

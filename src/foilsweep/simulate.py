@@ -235,19 +235,19 @@ def _plan(restart, **kwargs) -> tuple[dict, int]:
     return values, nsteps
 
 
-def _advance(values: dict, nsteps: int, state: SolverState) -> SolverState:
+def _advance(values: dict, nsteps: int, state: SolverState, progress=None) -> SolverState:
     """The solver state ``nsteps`` steps after ``state``, run with the ``values`` of :func:`_plan`: the
     steps of ``simulate(restart=state, ...)`` bit for bit (the same kernel calls on the same arrays), without
     its trajectory, attributes or restart checks. For loops of many short runs from states the kernel itself
     made (``dynamics.lyapunov``'s reference and twin, one period a call), where building and checking the
     Datasets was about 10 ms a call: half of a Lyapunov run at n = 32, 200 steps a period. ``state.attrs``
     is passed on unchanged (its restart_step / restart_t are the input's; ``step`` and ``t`` are the truth).
-    ConvergenceError as simulate's."""
+    ``progress`` as simulate's. ConvergenceError as simulate's."""
     n, steps_per_period, save_every = values["n"], values["steps_per_period"], values["save_every"]
     dt = 1.0 / steps_per_period
     start = _initial_state(values, state, None, None, None, dt)
     out = _allocate(start, nsteps, save_every, n)
-    done, _, _, _ = _step(values, None, start, out, nsteps, dt, _regularisation(values), None)
+    done, _, _, _ = _step(values, None, start, out, nsteps, dt, _regularisation(values), progress)
     return SolverState(state.attrs, start.position, start.velocity, start.unknowns, start.inverse_jacobian,
                        start.levels, start.accumulators, start.k + done, start.t + done * dt)  # fmt: skip
 
