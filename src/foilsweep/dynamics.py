@@ -111,12 +111,18 @@ class LyapunovResult:
         return np.cumsum(self.growth) / np.arange(1, self.growth.size + 1)
 
 
+def _field(state: xr.Dataset | SolverState, name: str) -> np.ndarray:
+    """A restart_* field of a restart Dataset or of the kernel's state (``simulate._advance``)."""
+    if isinstance(state, SolverState):
+        return getattr(state, name.removeprefix("restart_"))
+    return state[name].values
+
+
 def _curvature_state(state: xr.Dataset | SolverState) -> np.ndarray:
     """(z, z_t / 2 pi) at the state's time, z the unknowns 0..n-1 (not the free base's X0)."""
     n = int(state.attrs["n"])
     dt = 1.0 / int(state.attrs["steps_per_period"])
-    unknowns = state.unknowns if isinstance(state, SolverState) else state["restart_unknowns"].values
-    z = np.asarray(unknowns, dtype=float)[:, :n]
+    z = np.asarray(_field(state, "restart_unknowns"), dtype=float)[:, :n]
     rate = (3.0 * z[0] - 4.0 * z[1] + z[2]) / (2.0 * dt)
     return np.concatenate([z[0], rate / (2.0 * math.pi)])
 
@@ -137,33 +143,35 @@ def renormalise(reference: xr.Dataset, twin: xr.Dataset, d0: float) -> xr.Datase
     """The twin's full solver state moved to distance ``d0`` from the reference along their separation: every
     history level of positions, velocities and unknowns scaled by one factor; inverse Jacobian, levels and
     accumulators the reference's. A restart state (``simulate(restart=)`` takes it)."""
+    moved = _moved_twin(reference, twin, d0)
+    ref = RestartState.of(reference).dataset
+    out = ref.copy(deep=True)
+    for name in _SCALED:
+        out[name] = (ref[name].dims, moved[name], ref[name].attrs)
+    return out
+
+
+def _moved_twin(reference, twin, d0: float) -> dict[str, np.ndarray]:
+    """The twin's positions, velocities and unknowns (every level) moved to distance ``d0`` from the
+    reference's along their separation, by name (Datasets or the kernel's states)."""
     d = separation(reference, twin)
     if not (d > 0.0 and math.isfinite(d)):
         raise ValueError(f"twin and reference are {d!r} apart: nothing to renormalise")
     factor = d0 / d
-    ref = RestartState.of(reference).dataset
-    out = ref.copy(deep=True)
+    moved = {}
     for name in _SCALED:
-        r = np.asarray(ref[name].values, dtype=float)
-        w = np.asarray(twin[name].values, dtype=float)
-        out[name] = (ref[name].dims, r + factor * (w - r), ref[name].attrs)
-    return out
+        r = np.asarray(_field(reference, name), dtype=float)
+        w = np.asarray(_field(twin, name), dtype=float)
+        moved[name] = r + factor * (w - r)
+    return moved
 
 
 def _renormalised(reference: SolverState, twin: SolverState, d0: float) -> SolverState:
     """:func:`renormalise` for the kernel's states (``simulate._advance``): the same arithmetic, so the same
     bits, and the reference's attributes, inverse Jacobian, levels and accumulators (copies)."""
-    d = separation(reference, twin)
-    if not (d > 0.0 and math.isfinite(d)):
-        raise ValueError(f"twin and reference are {d!r} apart: nothing to renormalise")
-    factor = d0 / d
-    moved = [r + factor * (w - r) for r, w in
-             ((reference.position, twin.position), (reference.velocity, twin.velocity),
-              (reference.unknowns, twin.unknowns))]  # fmt: skip
+    moved = {name.removeprefix("restart_"): a for name, a in _moved_twin(reference, twin, d0).items()}
     return reference._replace(
-        position=moved[0],
-        velocity=moved[1],
-        unknowns=moved[2],
+        **moved,
         inverse_jacobian=reference.inverse_jacobian.copy(),
         levels=reference.levels.copy(),
         accumulators=reference.accumulators.copy(),
@@ -471,13 +479,6 @@ class FloquetResult:
 _WEIGHTS = {"restart_position": 1.0, "restart_velocity": 1.0 / (2.0 * math.pi), "restart_unknowns": 1.0}
 
 
-def _field(state: xr.Dataset | SolverState, name: str) -> np.ndarray:
-    """A restart_* field of a restart Dataset or of the kernel's state (``simulate._advance``)."""
-    if isinstance(state, SolverState):
-        return getattr(state, name.removeprefix("restart_"))
-    return state[name].values
-
-
 def _state_vector(state: xr.Dataset | SolverState) -> np.ndarray:
     """The solver state as one vector (every history level of positions, velocities and unknowns; velocities
     divided by 2 pi), in the body frame for a free base (x and X0 less the leading edge's x now), so that a
@@ -499,25 +500,27 @@ def _displaced(state: xr.Dataset, delta: np.ndarray) -> xr.Dataset:
     """``state`` with the (weighted) vector ``delta`` added to its positions, velocities and unknowns; the
     inverse Jacobian, levels and accumulators are the state's (as :func:`renormalise` does)."""
     out = RestartState.of(state).dataset.copy(deep=True)
-    start = 0
-    for name, weight in _WEIGHTS.items():
-        a = np.asarray(out[name].values, dtype=float)
-        part = delta[start : start + a.size].reshape(a.shape) / weight
-        start += a.size
-        out[name] = (out[name].dims, a + part, out[name].attrs)
+    for name, moved in _displacement(out, delta).items():
+        out[name] = (out[name].dims, moved, out[name].attrs)
     return out
 
 
 def _displaced_state(state: SolverState, delta: np.ndarray) -> SolverState:
     """:func:`_displaced` for the kernel's state: the same arithmetic (so the same bits), the rest copied."""
+    moved = {name.removeprefix("restart_"): a for name, a in _displacement(state, delta).items()}
+    return state._replace(**moved, inverse_jacobian=state.inverse_jacobian.copy(), levels=state.levels.copy(),
+                          accumulators=state.accumulators.copy())  # fmt: skip
+
+
+def _displacement(state, delta: np.ndarray) -> dict[str, np.ndarray]:
+    """The state's positions, velocities and unknowns with the weighted vector ``delta`` added, by name."""
     moved, start = {}, 0
     for name, weight in _WEIGHTS.items():
         a = np.asarray(_field(state, name), dtype=float)
         part = delta[start : start + a.size].reshape(a.shape) / weight
         start += a.size
-        moved[name.removeprefix("restart_")] = a + part
-    return state._replace(**moved, inverse_jacobian=state.inverse_jacobian.copy(), levels=state.levels.copy(),
-                          accumulators=state.accumulators.copy())  # fmt: skip
+        moved[name] = a + part
+    return moved
 
 
 def floquet(

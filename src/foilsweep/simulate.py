@@ -256,9 +256,7 @@ def _state_dataset(state: SolverState) -> xr.Dataset:
     """A SolverState as the restart Dataset ``simulate(restart=)`` takes (its restart_* variables, its
     attributes with restart_step and restart_t at the state's)."""
     attrs = dict(state.attrs, restart_step=int(state.step), restart_t=float(state.t))
-    arrays = (state.position, state.velocity, state.unknowns, state.inverse_jacobian, state.levels,
-              state.accumulators)  # fmt: skip
-    data = {name: (_RESTART_DIMS[name], a) for name, a in zip(RESTART_FIELDS, arrays, strict=True)}
+    data = {name: (_RESTART_DIMS[name], a) for name, a in _restart_arrays(state).items()}
     return xr.Dataset(data, attrs=attrs)
 
 
@@ -564,6 +562,11 @@ _RESTART_DIMS = {
 }
 
 
+def _restart_arrays(state: _Start | SolverState) -> dict[str, np.ndarray]:
+    """The state's arrays by their restart_* names (RESTART_FIELDS: the fields without the prefix)."""
+    return {name: getattr(state, name.removeprefix("restart_")) for name in RESTART_FIELDS}
+
+
 def _dataset(t, s, fields, scalars, ints, attrs, start: _Start, k_end, t_end, prev: SolverState | None):
     data = {}
     for i, (name, (long_name, units)) in enumerate(_FIELDS.items()):
@@ -574,9 +577,7 @@ def _dataset(t, s, fields, scalars, ints, attrs, start: _Start, k_end, t_end, pr
         data[name] = (("t",), ints[:, i], {"long_name": long_name, "units": units})
     # the state the kernel left in the start's arrays: what restart= continues from (RestartState)
     state = {"long_name": "solver state for restart=", "units": "1"}
-    arrays = (start.position, start.velocity, start.unknowns, start.inverse_jacobian, start.levels,
-              start.accumulators)  # fmt: skip
-    for name, a in zip(RESTART_FIELDS, arrays, strict=True):
+    for name, a in _restart_arrays(start).items():
         data[name] = (_RESTART_DIMS[name], a, state)
     coords = {
         "t": ("t", t, {"long_name": "time", "units": "heave periods"}),
