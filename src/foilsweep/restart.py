@@ -173,7 +173,7 @@ def _check(ds) -> SolverState:
     expected = {
         "restart_position": (2, 2, n + 1),
         "restart_velocity": (2, 2, n + 1),
-        "restart_unknowns": (3, m),
+        "restart_unknowns": (4, m),
         "restart_inverse_jacobian": (m, m),
         "restart_levels": (2,),
         "restart_accumulators": (stepper.N_ACC,),
@@ -181,6 +181,10 @@ def _check(ds) -> SolverState:
     arrays = {}
     for name, shape in expected.items():
         values = ds[name].values
+        if name == "restart_unknowns" and values.shape == (3, m):
+            # a state from before the cubic predictor (three levels): a fourth, unused until the run has
+            # made it (restart_levels says three at most), so such states still resume and continue
+            values = np.concatenate([values, np.zeros((1, m))])
         if name == "restart_accumulators" and values.shape == (stepper.A_STALE,):
             # a state written before the stale-H counter (the last entry) existed: it starts at zero, as a
             # fresh run's does, so cubes written then still resume and continue
@@ -199,8 +203,11 @@ def _check(ds) -> SolverState:
             raise ValueError(f"restart.{name} holds non-finite values")
         arrays[name] = np.array(values, dtype=np.int64 if kind == "i" else float)
     levels = arrays["restart_levels"]
-    if not (1 <= levels[0] <= 2 and 1 <= levels[1] <= 3):
-        raise ValueError(f"restart.restart_levels must be within [1, 2] and [1, 3], got {levels.tolist()}")
+    top = 3 if ds["restart_unknowns"].shape[0] == 3 else 4
+    if not (1 <= levels[0] <= 2 and 1 <= levels[1] <= top):
+        raise ValueError(
+            f"restart.restart_levels must be within [1, 2] and [1, {top}], got {levels.tolist()}"
+        )
     return SolverState(
         attrs=attrs,
         position=arrays["restart_position"],

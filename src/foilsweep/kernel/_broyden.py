@@ -21,7 +21,7 @@ import numpy as np
 from numba import njit
 
 from ._jacobian import inverse_jacobian
-from ._residual import P_B, P_CA, P_PINNED, evaluate, evaluate_from
+from ._residual import P_B, P_CA, P_PINNED, evaluate, evaluate_from, refresh_nodes
 
 # return codes (FAR_FROM_ROOT: the step test passed at a point whose residual says it is no solution;
 # JUMPED: a pinned edge's angle ended more than THETA_JUMP from its prediction, see below)
@@ -332,6 +332,13 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
             break
         if _converged(d, z, zpred, tol, free):
             code = OK
+            # the final correction: take the step the test was judged on, and redo at z + d what the
+            # history needs (shape, node velocities and accelerations; the tension and shear of z stay,
+            # |d| away). The accepted unknowns' error is then the iteration's contraction times |d|, not
+            # |d|, and a smooth function of the state (docs/step_control.md)
+            for i in range(m):
+                z[i] += d[i]
+            refresh_nodes(z, free, prm, rhs, wk)
             break
         if since == 0 and not refreshed:
             dn0 = dn

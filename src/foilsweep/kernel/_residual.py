@@ -147,18 +147,20 @@ def evaluate(z, free, prm, rhs, wk, F):
 
 
 @njit(cache=True, nogil=True)
-def evaluate_from(z, free, prm, rhs, wk, F, j0):
-    """``evaluate`` for a ``z`` that differs only in entries j0.. (0 <= j0 < n, curvature entries) from
-    the point whose fields ``wk`` holds: bit for bit the same result, with the node work done from j0 on."""
+def refresh_nodes(z, free, prm, rhs, wk):
+    """The shape and the node rows (velocity, acceleration, their components, |u|_eps) of ``z``, as
+    ``evaluate`` computes them, without the friction means and the backward sweep: what the step history
+    needs of an accepted ``z`` that was not evaluated."""
     n = wk.shape[1] - 1
-    h = prm[P_H]
-    B = prm[P_B]
-    mut = prm[P_MUT]
-    muf = prm[P_MUF]
     eps2 = prm[P_EPS2]
     cv = prm[P_CV]
     ca = prm[P_CA]
-    _shape_from(z, free, prm, wk, j0)
+    _shape_from(z, free, prm, wk, 0)
+    _node_fields(wk, rhs, cv, ca, eps2, 0, n)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _node_fields(wk, rhs, cv, ca, eps2, j0, n):
     for j in range(j0, n + 1):
         c = wk[COS, j]
         s = wk[SIN, j]
@@ -176,8 +178,23 @@ def evaluate_from(z, free, prm, rhs, wk, F, j0):
         wk[UN, j] = un
         wk[AT, j] = ax * c + ay * s
         wk[AN, j] = -ax * s + ay * c
-        m = math.sqrt(us * us + un * un + eps2)
-        wk[UM, j] = m
+        wk[UM, j] = math.sqrt(us * us + un * un + eps2)
+
+
+@njit(cache=True, nogil=True)
+def evaluate_from(z, free, prm, rhs, wk, F, j0):
+    """``evaluate`` for a ``z`` that differs only in entries j0.. (0 <= j0 < n, curvature entries) from
+    the point whose fields ``wk`` holds: bit for bit the same result, with the node work done from j0 on."""
+    n = wk.shape[1] - 1
+    h = prm[P_H]
+    B = prm[P_B]
+    mut = prm[P_MUT]
+    muf = prm[P_MUF]
+    eps2 = prm[P_EPS2]
+    cv = prm[P_CV]
+    ca = prm[P_CA]
+    _shape_from(z, free, prm, wk, j0)
+    _node_fields(wk, rhs, cv, ca, eps2, j0, n)
     kap = wk[KAPPA]
     friction = mut != 0.0 or muf != 0.0
     # backward sweep from the free end: T, G = B kappa_s, kappa_new

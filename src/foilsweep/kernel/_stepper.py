@@ -16,8 +16,10 @@ acceleration,
 so z_1 = z_0 + dt v_0 + dt^2 a(t_1)/2: a local error O(dt^3) in position and O(dt^2) in velocity, which
 is what a second-order global method needs of its start (checked by the convergence-order tests).
 
-Predictor: quadratic extrapolation of the unknowns from the last three steps (linear, and the initial rate,
-at the start), so the quasi-Newton solve begins O(dt^3) from its answer.
+Predictor: cubic extrapolation of the unknowns from the last four steps (quadratic, linear, and the initial
+rate, while fewer are known), so the quasi-Newton solve begins O(dt^4) from its answer; the solve's
+convergence test measures from this predictor, and the accepted unknowns take the last quasi-Newton
+correction (``_broyden.solve``; docs/step_control.md, "The cubic start as the test's reference too").
 """
 
 import math
@@ -299,7 +301,8 @@ def run(
 
     History (updated in place, so a later call continues seamlessly):
     ``hist_pos``/``hist_vel`` (2, 2, n+1): [level, x|y, node] for steps k-1 (level 0) and k-2;
-    ``hist_z`` (3, m): unknowns at k-1, k-2, k-3; ``nhist`` = [levels of pos/vel, levels of z];
+    ``hist_z`` (4, m): unknowns at k-1 .. k-4 (a (3, m) one works too: the quadratic predictor only);
+    ``nhist`` = [levels of pos/vel, levels of z];
     ``H`` (m, m): inverse-Jacobian approximation; ``acc``: accumulators (see ``A_*``).
 
     Every step whose global index is a multiple of ``save_every`` is written to ``out_fields``
@@ -336,7 +339,9 @@ def run(
         )
         nz = nhist[1]
         for j in range(m):
-            if nz >= 3:
+            if nz >= 4:
+                z[j] = 4.0 * hist_z[0, j] - 6.0 * hist_z[1, j] + 4.0 * hist_z[2, j] - hist_z[3, j]
+            elif nz >= 3:
                 z[j] = 3.0 * hist_z[0, j] - 3.0 * hist_z[1, j] + hist_z[2, j]
             elif nz == 2:
                 z[j] = 2.0 * hist_z[0, j] - hist_z[1, j]
@@ -383,7 +388,7 @@ def run(
         info[1] += refreshed
         _push_state(hist_pos, hist_vel, hist_z, wk, z)
         nhist[0] = min(nhist[0] + 1, 2)
-        nhist[1] = min(nhist[1] + 1, 3)
+        nhist[1] = min(nhist[1] + 1, hist_z.shape[0])
         if k % save_every == 0:
             for j in range(n1):
                 out_fields[isave, 0, j] = wk[X, j]
