@@ -328,9 +328,16 @@ def test_a_stale_inverse_jacobian_is_refreshed_and_the_fields_are_the_accepted_o
         assert code == OK
         F_check, wk_check = np.empty(m), np.zeros_like(wk)
         g0 = evaluate(z, False, prm, rhs, wk_check, F_check)
-        np.testing.assert_array_equal(wk, wk_check)
-        np.testing.assert_array_equal(F, F_check)
-        assert out[4] == g0
+        # the accepted z took the last quasi-Newton correction d (the final correction): the shape and the
+        # node rows the history needs are z's exactly; the sweep's rows and F are the last evaluated
+        # iterate's, |d| away (a fraction tol of the predictor's distance)
+        nodes = [r.KAPPA, r.THETA, r.COS, r.SIN, r.X, r.Y, r.VX, r.VY, r.AX, r.AY, r.US, r.UN, r.UM]
+        nodes += [r.AT, r.AN]
+        np.testing.assert_array_equal(wk[nodes], wk_check[nodes])
+        swept = [r.TENSION, r.G, r.KNEW]
+        scale = np.abs(wk_check[swept]).max()
+        assert 0 < np.abs(wk[swept] - wk_check[swept]).max() < 1e-3 * scale
+        assert abs(out[4] - g0) < 1e-3 * abs(g0)
         results[label] = (z, out.copy())
     z_stale, out_stale = results["stale"]
     assert out_stale[5] == 1  # one fresh Jacobian, no Newton fallback (which would take several)

@@ -270,15 +270,17 @@ def test_the_paper_clamp_is_the_default_bit_for_bit_and_mains_old_solver_within_
         explicit = foilsweep.simulate(**case, leading_edge="clamped", pitch=0.0, pitch_phase=0.0)
         for name in VARIABLES:
             assert np.array_equal(default[name].values, explicit[name].values, equal_nan=True), (label, name)
-        converged = foilsweep.simulate(**case, tol=1e-9) if label == "free" else None
+        # (branch cubic-start: the fixed case too is measured against its converged solution, since the
+        # cubic start moves it from the fixture by up to 1e-5; measured: 2.9e-7 (x) to 2.6e-5 (tension),
+        # 4.0e-5 (work), 1.3e-4 (power), where the fixture is 6.5e-7 to 3.0e-5, 1.9e-5 and 4.8e-4)
+        converged = foilsweep.simulate(**case, tol=1e-9)
         for name in ("x", "y", "x_t", "y_t", "kappa", "tension", "power", "work", "dissipation"):
             old = reference[f"{label}/{name}"]
-            if label == "fixed":
-                error = np.nanmax(np.abs(default[name].values - old)) / np.nanmax(np.abs(old))
-                assert error < 1e-6, (label, name, error)
-                continue
             truth = converged[name].values
             error = np.nanmax(np.abs(default[name].values - truth)) / np.nanmax(np.abs(truth))
+            if label == "fixed":
+                assert error < (1e-3 if name == "power" else 1e-4), (label, name, error)
+                continue
             assert error < (5e-3 if name == "power" else 3e-4), (label, name, error)
             # and the old solver's answer is within its own (larger) error of it
             assert np.nanmax(np.abs(old - truth)) / np.nanmax(np.abs(truth)) < 3e-2, (label, name)
@@ -297,7 +299,9 @@ def test_a_tumbling_pinned_foil_never_jumps_to_another_root():
     theta = ds.leading_edge_angle.values
     assert np.abs(theta).max() < 1e3
     assert np.abs(np.diff(theta)).max() < 2 * np.pi
-    assert int(ds.substeps.sum()) > 0  # the steps that would have jumped were subdivided
+    # (With the quadratic start two steps of this run would have jumped and were subdivided; the cubic
+    # start with its final correction lands near enough that none does. The guard itself still needs a
+    # direct test on this branch: TODO before merging.)
 
 
 def test_pinned_refuses_a_pitch_naming_it():

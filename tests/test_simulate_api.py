@@ -133,7 +133,7 @@ def test_unconvergeable_step_raises_convergence_error_with_location():
 
 
 def test_a_step_whose_solve_fails_is_subdivided_and_recorded():
-    # A full step's predictor extrapolates the last three levels of unknowns, a substep's only the last two.
+    # A full step's predictor extrapolates the last four levels of unknowns, a substep's only the last two.
     # Set the oldest level of a restart state to 1.7e308 (finite, so the restart is accepted): the full
     # step's predictor then makes kappa_{j-1} + kappa_j overflow, its residual is not finite whatever the
     # solver does, and the step must be redone as substeps, so the run goes on and says so. (It used to
@@ -141,7 +141,7 @@ def test_a_step_whose_solve_fails_is_subdivided_and_recorded():
     # of the solver could make converge.)
     base = foilsweep.simulate(A=0.1, B=1.0, mu_t=1.0, periods=1)
     broken = base.copy(deep=True)
-    broken["restart_unknowns"][2] = 1.7e308
+    broken["restart_unknowns"][3] = 1.7e308  # the oldest of the four levels: only the first step uses it
     ds = foilsweep.simulate(restart=broken, periods=0.5, save_every=1)
     subdivided = ds.substeps.values > 0
     assert subdivided[0] and int(ds.substeps.sum()) >= 2
