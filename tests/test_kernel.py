@@ -293,24 +293,34 @@ def test_blocked_products_sum_each_row_in_the_plain_order(m):
     assert p.tobytes() == (-plain).tobytes()
 
 
-def _stiff_step():
-    """One step of the friction-dominated fixed-base case (mu = 100) between the heave extremes (the
-    state after 0.6 periods) and what the kernel's time loop would pass its solve."""
+def _step_inputs(A, B, mu, periods, leading_edge="clamped", n=32, spp=200):
+    """The state of a fixed-base run after ``periods`` and what the kernel's time loop would pass the solve
+    of its next step: the predictor (the extrapolation the run's levels of unknowns allow), prm, rhs and
+    the carried inverse Jacobian."""
     import foilsweep
     from foilsweep.kernel import _stepper as st
 
-    A, B, mu, n, spp = 0.1, 10.0, 100.0, 32, 200
-    ds = foilsweep.simulate(A=A, B=B, mu_t=mu, n=n, steps_per_period=spp, periods=0.6)
+    ds = foilsweep.simulate(A=A, B=B, mu_t=mu, n=n, steps_per_period=spp, periods=periods,
+                            leading_edge=leading_edge)  # fmt: skip
     pos, vel = ds.restart_position.values, ds.restart_velocity.values
     hz = ds.restart_unknowns.values
     prm = np.zeros(r.N_PRM)
     prm[[r.P_B, r.P_MUT, r.P_MUF, r.P_EPS2, r.P_H]] = B, mu, mu, (1e-3 * 2 * math.pi * A) ** 2, 1.0 / n
+    prm[r.P_PINNED] = 1.0 if leading_edge == "pinned" else 0.0
     prm[r.P_X0] = pos[0, 0, 0]
     t = (ds.attrs["restart_step"] + 1) / spp
     prm[r.P_YLE] = A * math.sin(2 * math.pi * t)
     rhs = np.zeros((4, n + 1))
     st._time_coefficients(pos[0], pos[1], vel[0], vel[1], 1.0 / spp, 1.0, False, rhs, prm)
-    return 3 * hz[0] - 3 * hz[1] + hz[2], prm, rhs, ds.restart_inverse_jacobian.values
+    assert ds.restart_levels.values[1] == hz.shape[0] == 4
+    zpred = 4 * hz[0] - 6 * hz[1] + 4 * hz[2] - hz[3]
+    return zpred, prm, rhs, ds.restart_inverse_jacobian.values
+
+
+def _stiff_step():
+    """One step of the friction-dominated fixed-base case (mu = 100) between the heave extremes (the
+    state after 0.6 periods)."""
+    return _step_inputs(0.1, 10.0, 100.0, 0.6)
 
 
 def test_a_stale_inverse_jacobian_is_refreshed_and_the_fields_are_the_accepted_ones():
@@ -345,6 +355,28 @@ def test_a_stale_inverse_jacobian_is_refreshed_and_the_fields_are_the_accepted_o
     # both within the solve's tolerance of each other: a fraction 1e-3 of the predictor's distance
     z_carried = results["carried"][0]
     assert np.abs(z_stale - z_carried).max() < 1e-2 * np.abs(z_carried - zpred).max()
+
+
+def test_a_pinned_solve_that_ends_far_from_its_predicted_angle_is_not_accepted():
+    # The guard against a pinned edge's jump to another root (kernel._broyden.THETA_JUMP, 1 rad), met
+    # directly: the step of a tumbling pinned foil (A = 0.1, B = 0.05, mu = 0.1, after 3.3 periods) from
+    # its predictor converges with theta(0) 1e-5 from the prediction; from the same predictor turned by
+    # -1.5 rad it converges back to that same root, 1.5 rad from what it was given, and is refused
+    from foilsweep.kernel._broyden import JUMPED, OK, THETA_JUMP, solve
+
+    zpred, prm, rhs, H_carried = _step_inputs(0.1, 0.05, 0.1, 3.3, leading_edge="pinned", n=16)
+    m = zpred.size
+    wk = np.zeros((r.N_ROWS, m + 1))
+    ends = {}
+    for shift in (0.0, -1.5):
+        z, F, out = zpred.copy(), np.empty(m), np.zeros(6)
+        z[0] += shift
+        ends[shift] = solve(z, H_carried.copy(), False, prm, rhs, wk, F, np.empty((6, m)), 1e-3, 60, 12, out), z
+    code, root = ends[0.0]
+    assert code == OK and abs(root[0] - zpred[0]) < 1e-3
+    code, z = ends[-1.5]
+    assert code == JUMPED and abs(z[0] - (zpred[0] - 1.5)) > THETA_JUMP
+    assert np.abs(z - root).max() < 1e-2 * np.abs(root - zpred).max()  # the same root, not another
 
 
 def _random_step_state(free, edge, n=16, seed=0):

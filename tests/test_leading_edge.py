@@ -299,9 +299,19 @@ def test_a_tumbling_pinned_foil_never_jumps_to_another_root():
     theta = ds.leading_edge_angle.values
     assert np.abs(theta).max() < 1e3
     assert np.abs(np.diff(theta)).max() < 2 * np.pi
-    # (With the quadratic start two steps of this run would have jumped and were subdivided; the cubic
-    # start with its final correction lands near enough that none does. The guard itself still needs a
-    # direct test on this branch: TODO before merging.)
+    # (With the quadratic start two steps of this run jumped and were subdivided; the cubic start with
+    # its final correction lands near enough that none does.) A step that would jump is redone in
+    # substeps: the oldest of the four levels of unknowns turned by 1.5 rad turns the first full step's
+    # predictor by -1.5 rad (substeps extrapolate the last two levels only); its solve converges back to
+    # the physical root, 1.5 rad from its prediction (tests/test_kernel.py), and is refused
+    state = foilsweep.simulate(A=0.1, B=0.05, mu_t=0.1, leading_edge="pinned", periods=3.3, n=16)
+    turned = state.copy(deep=True)
+    turned["restart_unknowns"][3, 0] += 1.5
+    undisturbed = foilsweep.simulate(restart=state, periods=0.05, save_every=1)
+    redone = foilsweep.simulate(restart=turned, periods=0.05, save_every=1)
+    assert redone.substeps.values[0] > 0 and undisturbed.substeps.values[0] == 0
+    angle = redone.leading_edge_angle.values
+    assert np.abs(angle - undisturbed.leading_edge_angle.values).max() < 1e-3
 
 
 def test_pinned_refuses_a_pitch_naming_it():
