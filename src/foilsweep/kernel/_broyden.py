@@ -288,9 +288,13 @@ def _newton_line_search(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, out):
 def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
     """Solve F(z) = 0 in place starting from the predictor in ``z``.
 
-    ``scratch`` is a (6, m) array. On return ``wk`` holds the fields of the accepted ``z`` (the last point
-    evaluated: it is accepted when the next quasi-Newton step would be smaller than ``tol`` times the
-    distance from the predictor, an estimate of the step's truncation error; see ``_converged``).
+    ``scratch`` is a (6, m) array. The iteration stops when its next quasi-Newton step d would be smaller
+    than ``tol`` times the distance from the predictor (an estimate of the step's truncation error; see
+    ``_converged``), and the accepted ``z`` is the last iterate plus d (the final correction, without its
+    evaluation). On return ``wk`` holds the shape and node rows of the accepted ``z`` exactly (what the
+    step history is built from); its backward-sweep rows (tension, shear, the new curvature), ``F`` and
+    ``out[3:5]`` are the last evaluated iterate's, |d| away. A Newton fallback accepts its last evaluated
+    point, whose fields are all exact.
     ``out`` (6 entries) receives (iterations, residual evaluations, final step size, scaled residual,
     B kappa_s(0), fresh Jacobians computed).
     Broyden from the carried H first; when it stalls (see below) H is refreshed once from a
