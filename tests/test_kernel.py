@@ -371,7 +371,8 @@ def test_a_pinned_solve_that_ends_far_from_its_predicted_angle_is_not_accepted()
     for shift in (0.0, -1.5):
         z, F, out = zpred.copy(), np.empty(m), np.zeros(6)
         z[0] += shift
-        ends[shift] = solve(z, H_carried.copy(), False, prm, rhs, wk, F, np.empty((6, m)), 1e-3, 60, 12, out), z
+        code = solve(z, H_carried.copy(), False, prm, rhs, wk, F, np.empty((6, m)), 1e-3, 60, 12, out)
+        ends[shift] = code, z
     code, root = ends[0.0]
     assert code == OK and abs(root[0] - zpred[0]) < 1e-3
     code, z = ends[-1.5]
