@@ -21,7 +21,7 @@ import numpy as np
 from numba import njit
 
 from ._jacobian import inverse_jacobian
-from ._residual import P_B, P_CA, P_PINNED, evaluate, evaluate_from
+from ._residual import P_B, P_CA, P_PINNED, evaluate, evaluate_from, refresh_nodes
 
 # return codes (FAR_FROM_ROOT: the step test passed at a point whose residual says it is no solution;
 # JUMPED: a pinned edge's angle ended more than THETA_JUMP from its prediction, see below)
@@ -288,9 +288,13 @@ def _newton_line_search(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, out):
 def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
     """Solve F(z) = 0 in place starting from the predictor in ``z``.
 
-    ``scratch`` is a (6, m) array. On return ``wk`` holds the fields of the accepted ``z`` (the last point
-    evaluated: it is accepted when the next quasi-Newton step would be smaller than ``tol`` times the
-    distance from the predictor, an estimate of the step's truncation error; see ``_converged``).
+    ``scratch`` is a (6, m) array. The iteration stops when its next quasi-Newton step d would be smaller
+    than ``tol`` times the distance from the predictor (an estimate of the step's truncation error; see
+    ``_converged``), and the accepted ``z`` is the last iterate plus d (the final correction, without its
+    evaluation). On return ``wk`` holds the shape and node rows of the accepted ``z`` exactly (what the
+    step history is built from); its backward-sweep rows (tension, shear, the new curvature), ``F`` and
+    ``out[3:5]`` are the last evaluated iterate's, |d| away. A Newton fallback accepts its last evaluated
+    point, whose fields are all exact.
     ``out`` (6 entries) receives (iterations, residual evaluations, final step size, scaled residual,
     B kappa_s(0), fresh Jacobians computed).
     Broyden from the carried H first; when it stalls (see below) H is refreshed once from a
@@ -332,6 +336,13 @@ def solve(z, H, free, prm, rhs, wk, F, scratch, tol, maxit, stall_after, out):
             break
         if _converged(d, z, zpred, tol, free):
             code = OK
+            # the final correction: take the step the test was judged on, and redo at z + d what the
+            # history needs (shape, node velocities and accelerations; the tension and shear of z stay,
+            # |d| away). The accepted unknowns' error is then the iteration's contraction times |d|, not
+            # |d|, and a smooth function of the state (docs/step_control.md)
+            for i in range(m):
+                z[i] += d[i]
+            refresh_nodes(z, free, prm, rhs, wk)
             break
         if since == 0 and not refreshed:
             dn0 = dn
