@@ -107,6 +107,32 @@ def test_a_restart_state_from_before_the_stale_jacobian_counter_still_continues(
         foilsweep.simulate(restart=first.isel(accumulator=slice(0, 3)), periods=1)
 
 
+def test_a_restart_state_from_before_the_cubic_predictor_still_continues():
+    # states written before the cubic predictor (continuation cubes store them) keep three levels of
+    # unknowns: they resume with the quadratic predictor until the run has made a fourth level, i.e. as a
+    # four-level state whose levels say three (its fourth row unused), and close to the uninterrupted run
+    from foilsweep.restart import RestartState
+
+    first = foilsweep.simulate(**SMALL, periods=1)
+    assert first.restart_unknowns.shape[0] == 4 and first.restart_levels.values[1] == 4
+    old_layout = RestartState.of(first).dataset.isel(zhistory=slice(0, 3)).copy(deep=True)
+    old_layout["restart_levels"].values[1] = 3
+    three = first.copy(deep=True)
+    three["restart_levels"].values[1] = 3
+    three["restart_unknowns"].values[3] = 1e300  # never read while the levels say three
+    from_old = foilsweep.simulate(restart=RestartState.decode(RestartState(old_layout).encode()), periods=1)
+    from_three = foilsweep.simulate(restart=three, periods=1)
+    np.testing.assert_array_equal(from_old.y, from_three.y)
+    assert from_old.restart_unknowns.shape[0] == 4 and from_old.restart_levels.values[1] == 4
+    whole = foilsweep.simulate(**SMALL, periods=2)
+    np.testing.assert_array_equal(whole.t.values[-from_old.sizes["t"] :], from_old.t.values)
+    gap = np.abs(from_old.y.values - whole.y.values[-from_old.sizes["t"] :]).max()
+    assert 0 < gap < 1e-4 * np.abs(whole.y.values).max()
+    old_layout["restart_levels"].values[1] = 4  # three levels cannot say four
+    with pytest.raises(ValueError, match=r"restart_levels must be within \[1, 2\] and \[1, 3\]"):
+        foilsweep.simulate(restart=RestartState(old_layout), periods=1)
+
+
 def test_restart_with_new_parameters_is_a_continuation_step():
     first = foilsweep.simulate(**SMALL, periods=1)
     cont = foilsweep.simulate(restart=first, B=1.2, periods=1)
