@@ -9,6 +9,14 @@ A changed variable is listed with how much it changed: for floating-point data t
 relative to the variable's largest magnitude and the share of entries that differ (NaN in one cube only
 counts as differing); for integer and flag data (status, period, settled, ...) the number of entries that
 differ. That is the check when a change is meant to move results only within a tolerance.
+
+When they differ, a point-by-point summary follows (``--summary``: only it, for many cubes at once): the
+points that changed status (converged / failed), the settled counts, the points converged in both whose
+period, symmetry or band class (``dynamics``) changed, and, at the points of period 1 in both, the
+median and largest relative difference of the amplitude, swimming speed and mean power: what a kernel
+change that moves results within the solver's tolerance did to a sweep.
+
+    python benchmarks/compare_cubes.py --summary BEFORE_DIR AFTER_DIR NAME...   (BEFORE_DIR/NAME.zarr ...)
 """
 
 import sys
@@ -38,6 +46,40 @@ def how_much(u, w) -> str:
     return ""
 
 
+def summary(x, y) -> str:
+    """One line: how the points of two cubes of the same sweep moved (see the module docstring)."""
+    status_x, status_y = x.status.values.ravel(), y.status.values.ravel()
+    both = (status_x == 1) & (status_y == 1)
+    parts = [
+        f"{status_x.size} points",
+        f"failed {int((status_x == 2).sum())} -> {int((status_y == 2).sum())}",
+        f"status changed {int((status_x != status_y).sum())}",
+    ]
+    if "settled" in x and "settled" in y:
+        settled = [
+            int(np.where(st == 1, c.settled.values.ravel(), 0).sum())
+            for st, c in ((status_x, x), (status_y, y))
+        ]
+        parts.append(f"settled {settled[0]} -> {settled[1]}")
+    for name in ("period", "symmetric", "dynamics"):
+        if name in x and name in y:
+            u, w = x[name].values.ravel(), y[name].values.ravel()
+            changed = both & (u != w) & ~(np.isnan(u) & np.isnan(w) if u.dtype.kind == "f" else False)
+            parts.append(f"{name} changed {int(changed.sum())}")
+    if "period" in x and "period" in y:
+        regular = both & (x.period.values.ravel() == 1) & (y.period.values.ravel() == 1)
+        for name in ("amplitude", "speed", "mean_power"):
+            if name in x and name in y:
+                u, w = x[name].values.ravel()[regular], y[name].values.ravel()[regular]
+                ok = np.isfinite(u) & np.isfinite(w) & (u != 0)
+                if ok.any():
+                    rel = np.abs(w[ok] - u[ok]) / np.abs(u[ok])
+                    parts.append(
+                        f"{name} median {np.median(rel):.1e} max {rel.max():.1e} ({int(ok.sum())} period-1)"
+                    )
+    return ", ".join(parts)
+
+
 def main(a, b):
     x, y = xr.open_zarr(a), xr.open_zarr(b)
     bad = []
@@ -56,8 +98,16 @@ def main(a, b):
     print(a, b, "IDENTICAL" if not bad else "DIFFER")
     for line in bad:
         print("  ", line)
+    if bad and "status" in x and "status" in y:
+        print("   points:", summary(x, y))
     return 1 if bad else 0
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1], sys.argv[2]))
+    if sys.argv[1:2] == ["--summary"]:
+        before, after, *names = sys.argv[2:]
+        for name in names:
+            x, y = (xr.open_zarr(f"{root}/{name}.zarr") for root in (before, after))
+            print(f"{name}: {summary(x, y)}")
+    else:
+        sys.exit(main(sys.argv[1], sys.argv[2]))
