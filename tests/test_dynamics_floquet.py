@@ -115,6 +115,22 @@ def test_periodic_orbit_multiplier_agrees_with_its_lyapunov_exponent():
     assert abs(r.exponent - lam.lyapunov) < 3 * lam.lyapunov_error
 
 
+def test_a_period_5_orbit_of_the_band_at_paper_numerics_has_one_multiplier_whatever_the_kick():
+    # The band's period-5 window at B = 0.373 (A = 0.3, mu = 1, n = 64, 400 steps a period; bandstaircase).
+    # When the twins' tight tol fell below round-off (before kernel._broyden.KAPPA_ROUND_OFF) their steps
+    # stalled and were subdivided where the reference's were not: Floquet's leading multiplier came out
+    # 9.2 at d0 = 1e-6 and 1352 at 1e-8 (it scaled with 1/d0: noise), and the Lyapunov exponent +0.9, for an
+    # orbit the settle criterion saw contract by 0.2 a return. Now both kicks give the same multiplier, and
+    # it is the Lyapunov exponent's
+    ds = foilsweep.simulate(A=0.3, B=0.373, mu_t=1.0, periods=200, settle={})
+    assert ds.attrs["settle_period"] == 5 and ds.attrs["settled"] == 1
+    a, b = (floquet(restart=ds, d0=d0) for d0 in (1e-6, 1e-8))
+    assert a.period == b.period == 5
+    assert 0 < a.modulus < 1 and b.modulus == pytest.approx(a.modulus, rel=1e-2)
+    lam = lyapunov(restart=ds, transient=0, periods=60, blocks=6)
+    assert abs(a.exponent - lam.lyapunov) < 3 * lam.lyapunov_error + 0.01
+
+
 def test_the_two_period_map_of_a_p1_orbit_has_the_squared_multiplier():
     one, two = _floquet(1), _floquet(2)
     assert two.modulus == pytest.approx(one.modulus**2, rel=1e-4)

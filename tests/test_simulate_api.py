@@ -148,6 +148,21 @@ def test_restart_with_new_parameters_is_a_continuation_step():
         foilsweep.simulate(restart=first.drop_vars("restart_position"), periods=1)
 
 
+def test_a_tight_tolerance_converges_to_it_without_subdividing():
+    # The step test asks for tol times the distance from the (cubic, O(dt^4)) predictor; at the Lyapunov
+    # and Floquet twins' tol 1e-9 and below that fell under round-off, and steps stalled (tol 1e-11 raised
+    # ConvergenceError here) or were subdivided, jumping by the truncation error (1e-4 of y at one
+    # subdivided step): kernel._broyden.KAPPA_ROUND_OFF. Tight runs now converge, and to each other
+    case = dict(A=0.1, B=10.0, mu_t=100.0, n=32, steps_per_period=200, periods=20)
+    runs = {tol: foilsweep.simulate(**case, tol=tol) for tol in (1e-6, 1e-9, 1e-11)}
+    tightest = runs[1e-11].y.values
+    scale = np.abs(tightest).max()
+    for tol, ds in runs.items():
+        assert int(ds.substeps.sum()) == 0, tol
+    assert np.abs(runs[1e-9].y.values - tightest).max() < 1e-10 * scale
+    assert np.abs(runs[1e-6].y.values - tightest).max() < 1e-7 * scale
+
+
 def test_unconvergeable_step_raises_convergence_error_with_location():
     with pytest.raises(ConvergenceError) as info:
         foilsweep.simulate(**SMALL, periods=1, tol=1e-300)

@@ -49,6 +49,16 @@ THETA_JUMP = 1.0
 # The step test's floor for a free base's X0 (relative to 1 + |X0|): the corrections a solve can still
 # resolve end near 1e-15-1e-12 (stalls measured at tol 1e-9); 1e-13 a step is 4e-11 a period of speed
 X0_ROUND_OFF = 1e-13
+# The same floor for the curvature unknowns (relative to 1 + max |kappa|). With the cubic predictor the
+# distance from the predictor is O(dt^4), and at the tight tol of the Lyapunov and Floquet twins (1e-9)
+# tol times it fell below round-off: steps stalled and were subdivided where their twin's were not, a jump
+# of the truncation error's size between the two (measured at the band's period-5 orbit, A = 0.3,
+# B = 0.373, mu = 1, n = 64, 400 steps: Floquet's leading multiplier 9.2 at d0 = 1e-6 and 1352 at 1e-8, the
+# orbit's contraction 0.2; with the floor 0.181 at both, and exp(5 lambda) of its Lyapunov exponent 0.179).
+# 1e-13 still let tol 1e-11 stall at mu = 100 (n = 32, 200 steps, 20 periods; without a floor it raised
+# ConvergenceError there); at 3e-13 tol 1e-9 and 1e-11 agree to 7e-12 with no step subdivided. At
+# tol >= 3e-4 the floor never binds (tol 1e-9 (1 + |kappa|) is above it), so default runs keep their bits
+KAPPA_ROUND_OFF = 3e-13
 
 
 @njit(cache=True, nogil=True)
@@ -185,7 +195,8 @@ def _converged(d, z, zpred, tol, free):
     quasi-Newton step ``d`` being its remaining error.
 
     Milne's device: z - zpred estimates the step's local truncation error, so the nonlinear error is kept a
-    fraction tol of the discretisation error (with a floor for an exact predictor). The curvature entries
+    fraction tol of the discretisation error (with a floor for an exact predictor, and KAPPA_ROUND_OFF below
+    which a correction is round-off). The curvature entries
     are judged together (max norm), a free base's X0 (z[n], a position) on its own, against its own
     distance from the predictor. Until 2026-12-20 X0 shared the curvature's max norm: its error was allowed
     a fraction tol of the *curvature's* truncation error, and |X0| (growing as the foil swims) raised the
@@ -202,7 +213,7 @@ def _converged(d, z, zpred, tol, free):
         diff = max(diff, abs(z[i] - zpred[i]))
         big = max(big, abs(z[i]))
         dn = max(dn, abs(d[i]))
-    if not dn <= tol * (diff + 1e-9 * (1.0 + big)):
+    if not dn <= max(tol * (diff + 1e-9 * (1.0 + big)), KAPPA_ROUND_OFF * (1.0 + big)):
         return False
     if free:
         # (a correction below X0_ROUND_OFF is round-off: without that floor a tight tol, with X0 at rest
