@@ -163,10 +163,18 @@ def test_a_tight_tolerance_converges_to_it_without_subdividing():
     assert np.abs(runs[1e-6].y.values - tightest).max() < 1e-7 * scale
 
 
-def test_unconvergeable_step_raises_convergence_error_with_location():
+def test_unconvergeable_step_raises_convergence_error_with_location(monkeypatch):
+    # A solve that cannot converge: one Newton iteration allowed, no Broyden budget, no subdivision (an
+    # unreachable tol, the old way to make one, now meets the round-off floor KAPPA_ROUND_OFF and converges)
+    import importlib
+
+    module = importlib.import_module("foilsweep.simulate")
+    for name, value in (("MAX_ITERATIONS", 1), ("STALL_AFTER", 0), ("MAX_SUBDIVISION", 0)):
+        monkeypatch.setattr(module, name, value)
     with pytest.raises(ConvergenceError) as info:
-        foilsweep.simulate(**SMALL, periods=1, tol=1e-300)
+        foilsweep.simulate(**SMALL, periods=1)
     err = info.value
+    assert "stalled" in str(err)
     assert err.step == 1 and err.t == pytest.approx(0.01)
     assert err.parameters["B"] == 1.0 and err.parameters["n"] == 16
     assert "t=0.01" in str(err) and "B=1.0" in str(err)
