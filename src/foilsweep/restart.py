@@ -173,18 +173,20 @@ def _check(ds) -> SolverState:
     expected = {
         "restart_position": (2, 2, n + 1),
         "restart_velocity": (2, 2, n + 1),
-        "restart_unknowns": (4, m),
+        "restart_unknowns": (stepper.Z_LEVELS, m),
         "restart_inverse_jacobian": (m, m),
         "restart_levels": (2,),
         "restart_accumulators": (stepper.N_ACC,),
     }
     arrays = {}
+    levels_top = stepper.Z_LEVELS
     for name, shape in expected.items():
         values = ds[name].values
-        if name == "restart_unknowns" and values.shape == (3, m):
+        if name == "restart_unknowns" and values.shape == (stepper.Z_LEVELS - 1, m):
             # a state from before the cubic predictor (three levels): a fourth, unused until the run has
             # made it (restart_levels says three at most), so such states still resume and continue
             values = np.concatenate([values, np.zeros((1, m))])
+            levels_top = stepper.Z_LEVELS - 1
         if name == "restart_accumulators" and values.shape == (stepper.A_STALE,):
             # a state written before the stale-H counter (the last entry) existed: it starts at zero, as a
             # fresh run's does, so cubes written then still resume and continue
@@ -203,10 +205,9 @@ def _check(ds) -> SolverState:
             raise ValueError(f"restart.{name} holds non-finite values")
         arrays[name] = np.array(values, dtype=np.int64 if kind == "i" else float)
     levels = arrays["restart_levels"]
-    top = 3 if ds["restart_unknowns"].shape[0] == 3 else 4
-    if not (1 <= levels[0] <= 2 and 1 <= levels[1] <= top):
+    if not (1 <= levels[0] <= 2 and 1 <= levels[1] <= levels_top):
         raise ValueError(
-            f"restart.restart_levels must be within [1, 2] and [1, {top}], got {levels.tolist()}"
+            f"restart.restart_levels must be within [1, 2] and [1, {levels_top}], got {levels.tolist()}"
         )
     return SolverState(
         attrs=attrs,

@@ -359,7 +359,7 @@ def _initial_state(values: dict, prev: SolverState | None, kappa0, kappa_t0, s, 
     hist_pos = np.zeros((2, 2, n + 1))
     hist_vel = np.zeros((2, 2, n + 1))
     stepper.initial_state(k0, kt0, 0.0, 0.0, 0.0, 2.0 * math.pi * A, theta0, theta0_t, hist_pos, hist_vel)
-    hist_z = np.zeros((4, m))
+    hist_z = np.zeros((stepper.Z_LEVELS, m))
     hist_z[0, :n] = k0[:n]
     hist_z[1, :n] = k0[:n] - dt * kt0[:n]  # so the first predictor is kappa0 + dt kappa_t0
     if pinned:  # unknown 0 is the angle theta(0): 0 and at rest at the start

@@ -69,6 +69,8 @@ N_INTS = 4
 # FRESH_ITERATIONS summed over the steps since H was last refreshed
 A_WORK, A_DISS, A_PREV_POWER, A_PREV_DISS, A_HAVE_PREV, A_REG, A_SUB, A_STALE = range(8)
 N_ACC = 8
+# levels of unknowns the state keeps for the predictor (cubic: four; ``run`` takes fewer, see there)
+Z_LEVELS = 4
 # A carried H slowly goes stale (it is only corrected along the steps taken): once the iterations it costs
 # beyond what a fresh Jacobian typically needs (about 2 a step) add up to STALE_LIMIT, the next step starts
 # from a fresh Jacobian (the structured one of ``_jacobian`` and its inverse, which cost about as much as
